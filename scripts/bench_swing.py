@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import platform
 import tempfile
 import time
@@ -28,6 +29,7 @@ from pathlib import Path
 
 from golfpin.model import load_model
 from golfpin.ocp import Compiler, solve
+from golfpin.ocp.ipopt import blas_config
 from golfpin.swing import SwingConfig, SwingProblem, apply_guess
 from golfpin.swing.guess import heuristic_guess
 
@@ -127,6 +129,17 @@ def per_call(problem: SwingProblem, cache: Path, repeat: int = 20) -> list[dict]
     return rows
 
 
+def _cpu_model() -> str:
+    """The CPU's model name (Linux), else the platform's processor string."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
 def show(label: str, r: dict) -> None:
     print(f"--- {label}")
     print(f"{'mesh':>4s} {'points':>9s} {'max err':>8s} {'iters':>5s} {'wall s':>7s} "
@@ -195,6 +208,8 @@ def main() -> None:
                                        indent=1))
         print(f"wrote {args.out}")
         return
+    print(f"machine: {_cpu_model()}, {os.cpu_count()} cores; MUMPS's BLAS: {blas_config()}",
+          flush=True)
     with tempfile.TemporaryDirectory() as tmp:
         cache = args.cache or Path(tmp)
         runs = []
@@ -205,6 +220,7 @@ def main() -> None:
             show(f"run {i + 1} ({label})", r)
             runs.append({"label": label, **r})
     out = {"machine": platform.platform(), "processor": platform.processor(),
+           "cpu": _cpu_model(), "blas": blas_config(),
            "levers": {"compile": not args.no_compile, "warm_options": args.warm_option,
                       "options": args.option,
                       "assembled_hessian": not args.no_assembled_hessian,

@@ -39,6 +39,18 @@ def _openblas():
     return None
 
 
+def blas_config() -> str | None:
+    """The build of CasADi's bundled OpenBLAS, which MUMPS's dense kernels run on
+    (``openblas_get_config``: version, target CPU; e.g. ``CORE2``, a kernel set
+    without AVX, in the CasADi 3.7/3.8 wheels), or None when it cannot be read."""
+    lib = _openblas()
+    fn = getattr(lib, "openblas_get_config", None) if lib is not None else None
+    if fn is None:
+        return None
+    fn.restype = ctypes.c_char_p
+    return fn().decode(errors="replace")
+
+
 def limit_threads(n: int | None) -> bool:
     """Set the thread count of CasADi's OpenBLAS to ``n`` (None: leave it).
 
