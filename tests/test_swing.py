@@ -12,8 +12,15 @@ from golfpin.club import ClubSpec
 from golfpin.errors import SpecError
 from golfpin.model import load_model
 from golfpin.report import build_result
-from golfpin.result import SwingResult
-from golfpin.swing import SWING_IPOPT, SwingConfig, SwingProblem, numeric_rhs, solve_swing
+from golfpin.result import ResultError, SwingResult
+from golfpin.swing import (
+    SWING_IPOPT,
+    SwingConfig,
+    SwingProblem,
+    numeric_rhs,
+    result_guess,
+    solve_swing,
+)
 from golfpin.urdf import build_urdf
 
 
@@ -219,6 +226,47 @@ def test_result_round_trip(solved, tmp_path):
     back = SwingResult.load(tmp_path)
     assert back.metrics == result.metrics
     assert np.array_equal(back.q, result.q)
+
+
+def test_a_saved_optimum_as_the_guess_returns_to_the_same_optimum_sooner(solved, problem,
+                                                                         tmp_path):
+    """``result_guess`` (``golfpin optimize --guess DIR``): started from its own saved
+    optimum (the dense samples and the collocation controls, interpolated back onto
+    the mesh), the same NLP keeps that optimum, in under half the iterations of the
+    heuristic guess.
+
+    It need not return to the very same point: this coarse mesh has neighbouring
+    local optima (measured at Ipopt tol 1e-8 and 1e-10: the re-solve ends 3.0e-6
+    and 3.5e-6 lower in J, the downswing 1.2 ms longer). So: never worse than the
+    saved optimum (beyond the solve's tolerance), and in its basin (J within 1e-5).
+    """
+    solution, result = solved
+    result.save(tmp_path)
+    again, _ = solve_swing(problem, verbose=False,
+                           guess=result_guess(problem, SwingResult.load(tmp_path)))
+    assert solution.success and again.success
+    assert again.objective <= solution.objective * (1 + 1e-8)
+    assert again.objective == pytest.approx(solution.objective, rel=1e-5)
+    assert again.iterations < solution.iterations / 2
+
+
+def test_a_result_of_other_joints_is_refused_as_a_guess(solved, problem):
+    _, result = solved
+    other = SwingResult(arrays=result.arrays, joint_names=result.joint_names[:-1])
+    with pytest.raises(ResultError, match="are not this model's"):
+        result_guess(problem, other)
+
+
+def test_cli_optimize_bad_guess_exits_2_and_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["optimize", "--guess", str(tmp_path / "nothing"), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "result.json" in err, err
+    assert not out.exists()
+    assert main(["optimize", "--activation", "eq1", "--guess", str(tmp_path),
+                 "--out", str(out)]) == 2
+    assert "--guess" in capsys.readouterr().err
+    assert not out.exists()
 
 
 def test_carry_of_the_launch_matches_the_flight_model(solved, problem):

@@ -45,6 +45,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     parser.add_argument("--activation", choices=("collocation", "eq1"),
                         help="overrides [swing] activation: free profiles or the paper's Eq. 1")
+    parser.add_argument("--guess", type=Path, metavar="DIR",
+                        help="start from the saved result in DIR (a neighbouring design's "
+                             "optimum, or an earlier run) instead of the heuristic guess; "
+                             "its joints must be this model's")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -73,6 +77,14 @@ def run(args: argparse.Namespace) -> int:
     check_result_dir(args.out, args.force)
     replaced = describe_result(args.out) if result_in(args.out) else None
     problem = SwingProblem(gm, config)
+    guess = None
+    if args.guess is not None:
+        from golfpin.result import SwingResult
+        from golfpin.swing import result_guess
+        if config.activation == "eq1":
+            raise SpecError("--guess", str(args.guess), "used with collocation only (Eq. 1 "
+                            "screens its own starts)")
+        guess = result_guess(problem, SwingResult.load(args.guess))
     for notice in problem.notices():
         print(f"golfpin optimize: warning: {notice}", file=sys.stderr, flush=True)
     if not args.quiet:
@@ -82,14 +94,15 @@ def run(args: argparse.Namespace) -> int:
     guard = PostSolveGuard("golfpin optimize: Ctrl-C: the solve is done; finishing the report "
                            "and saving the result first")
     with guard:
-        return _solve_and_save(args, problem, guard, replaced)
+        return _solve_and_save(args, problem, guard, replaced, guess)
 
 
-def _solve_and_save(args, problem, guard: PostSolveGuard, replaced: str | None) -> int:
+def _solve_and_save(args, problem, guard: PostSolveGuard, replaced: str | None,
+                    guess=None) -> int:
     from golfpin.report import build_result, summary_table
     from golfpin.swing import solve_swing
 
-    solution, timings = solve_swing(problem, verbose=not args.quiet)
+    solution, timings = solve_swing(problem, verbose=not args.quiet, guess=guess)
     guard.defer()  # from here on a finished solve is never lost
     print("golfpin optimize: solve finished; re-simulating, computing the metrics and saving",
           flush=True)

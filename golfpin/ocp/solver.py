@@ -94,7 +94,7 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
           casadi_options: Mapping[str, Any] | None = None,
           compiler: Compiler | bool | None = None, warm_multipliers: bool = True,
           objective_format: Callable[[float], str] | None = None,
-          assembled_hessian: bool = True) -> Solution:
+          assembled_hessian: bool = True, guess_is_solution: bool = False) -> Solution:
     """Solve ``problem`` with LGR collocation, Ipopt and ph mesh refinement.
 
     Parameters
@@ -135,6 +135,13 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
         The Lagrangian's Hessian assembled from per-point Hessians (compiled with
         the point functions; :mod:`golfpin.ocp.hessian`), default True; False
         lets CasADi differentiate the whole NLP.
+    guess_is_solution : bool
+        The phases' own guesses (:meth:`Phase.guess`) are a solution, e.g. a saved
+        optimum of a neighbouring problem: the first NLP then starts with the warm
+        barrier parameter (:attr:`Ipopt.warm_mu_init`) as ``warm_start`` does. From
+        Ipopt's default 0.1 the barrier first pushes such a point far into the
+        interior (measured on the swing's first mesh: 179 iterations from its own
+        optimum against 120 from the heuristic guess).
 
     Returns
     -------
@@ -171,6 +178,7 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
                       flush=True)
     history: list[MeshIteration] = []
     warm = warm_start.phases if warm_start is not None else {}
+    warm_first = bool(warm) or guess_is_solution
     total_iter = 0
     out = None
     phases: dict = {}
@@ -191,7 +199,8 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
                 lam = multiplier_guess(previous[0], previous[1].lam_z, previous[1].lam_g, tr)
             built = _time.perf_counter() - tic  # compiling is done before the loop
             close = previous is not None and _grew(previous[0], tr) <= tr.ipopt.close_change
-            out = tr.run(tr.layout.pack(guess), progress, it, warm=bool(warm), multipliers=lam,
+            out = tr.run(tr.layout.pack(guess), progress, it, warm=bool(warm) or warm_first,
+                         multipliers=lam,
                          started=start, close=close)
             tac = _time.perf_counter()
             total_iter += out.iterations

@@ -12,10 +12,10 @@ Modules: :mod:`~golfpin.swing.config` (``SwingConfig``, every bound and setting)
 
 from golfpin.swing.checks import numeric_rhs, resimulate_swing
 from golfpin.swing.config import SWING_IPOPT, SWING_REFINEMENT, SwingConfig
-from golfpin.swing.guess import apply_guess, heuristic_guess
+from golfpin.swing.guess import apply_guess, heuristic_guess, result_guess
 from golfpin.swing.problem import FlightVariables, SwingProblem, SwingVariables
 from golfpin.swing.solve import solve_swing
 
 __all__ = ["SWING_IPOPT", "SWING_REFINEMENT", "FlightVariables", "SwingConfig", "SwingProblem",
-           "SwingVariables", "apply_guess", "heuristic_guess", "numeric_rhs",
+           "SwingVariables", "apply_guess", "heuristic_guess", "result_guess", "numeric_rhs",
            "resimulate_swing", "solve_swing"]

@@ -98,8 +98,57 @@ def heuristic_guess(problem, rate_factors=None, n: int = 41) -> dict:
 
 
 def apply_guess(ocp: Problem, guess: dict) -> None:
-    """Set the phases' initial guesses from :func:`heuristic_guess`."""
+    """Set the phases' initial guesses from :func:`heuristic_guess` or
+    :func:`result_guess`."""
     t, states, controls = guess["swing"]
     ocp.phase("swing").guess(time=t, states=states, controls=controls)
     ft, flight = guess["flight"]
     ocp.phase("flight").guess(time=ft, states=flight)
+
+
+def result_guess(problem, result) -> dict:
+    """The initial guess from a saved result: another design's optimum (a neighbour in
+    a sweep or a fit) or an earlier run of the same one. Returns what
+    :func:`heuristic_guess` returns, for :func:`apply_guess`.
+
+    The swing's states come from the result's dense grid (angles, rates, activations,
+    its end included), its controls from the collocation grid (activation rates and,
+    when the result has them and the problem is implicit, the accelerations; else
+    the accelerations are the rates' differences on the dense grid); the flight from
+    the result's ball arrays. Times are the result's own (the new problem's bounds
+    clip them). The joints must be the problem's, by name and order.
+
+    Raises
+    ------
+    golfpin.result.ResultError
+        When the result's joints are not the problem's.
+    """
+    from golfpin.result import ResultError
+
+    sv, fv = problem.vars, problem.flight_vars
+    joints = list(problem.joint_names)
+    if list(result.joint_names) != joints:
+        raise ResultError(f"the result's joints {list(result.joint_names)} are not this "
+                          f"model's {joints}: its optimum cannot be this model's guess")
+    t, q, v, T = (np.asarray(result.arrays[k], dtype=float) for k in ("t", "q", "v", "tau_pre"))
+    states = {}
+    for group, values in ((sv.q, q), (sv.v, v), (sv.T, T)):
+        states.update({name: values[:, k] for k, name in enumerate(group.names)})
+    u = np.asarray(result.arrays["u_colloc"], dtype=float)
+    tu = np.asarray(result.arrays["t_colloc"], dtype=float)[: u.shape[0]]
+    # the controls at the collocation points, on the dense grid for the guess
+    nrate = len(sv.dT.names)
+    controls = {name: np.interp(t, tu, u[:, k]) for k, name in enumerate(sv.dT.names)}
+    if sv.a is not None:
+        if u.shape[1] == nrate + len(sv.a.names):
+            acc = np.column_stack([np.interp(t, tu, u[:, nrate + k])
+                                   for k in range(len(sv.a.names))])
+        else:  # an explicit-dynamics result: no accelerations stored
+            acc = np.gradient(v, t, axis=0)
+        controls.update({name: acc[:, k] for k, name in enumerate(sv.a.names)})
+    tb = np.asarray(result.arrays["ball_t"], dtype=float) + t[-1]
+    flight = {}
+    for group, key in ((fv.r, "ball_pos"), (fv.vel, "ball_vel"), (fv.w, "ball_spin")):
+        values = np.asarray(result.arrays[key], dtype=float)
+        flight.update({name: values[:, k] for k, name in enumerate(group.names)})
+    return {"swing": (t, states, controls), "flight": (tb, flight)}

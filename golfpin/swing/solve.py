@@ -12,24 +12,27 @@ def _carry(objective: float) -> str:
     return f"carry {objective ** -0.5:7.3f} m" if objective > 0 else f"J {objective:.6g}"
 
 
-def solve_swing(problem, *, verbose: bool = True, warm_start=None, rate_factors=None):
+def solve_swing(problem, *, verbose: bool = True, warm_start=None, rate_factors=None,
+                guess=None):
     """Build, guess and solve ``problem`` (a :class:`~golfpin.swing.SwingProblem`).
 
     Returns the :class:`golfpin.ocp.Solution` and timings (``setup``, ``guess`` and
     ``total`` wall time, s). ``rate_factors`` perturbs the guess
-    (:func:`~golfpin.swing.guess.heuristic_guess`).
+    (:func:`~golfpin.swing.guess.heuristic_guess`); ``guess`` replaces it (e.g.
+    :func:`~golfpin.swing.guess.result_guess` of a neighbouring design's result).
     """
-    if problem.config.activation == "eq1" and warm_start is None:
+    if problem.config.activation == "eq1" and warm_start is None and guess is None:
         from golfpin.swing.eq1_solve import solve_eq1
         return solve_eq1(problem, verbose=verbose)
     tic = time.perf_counter()
     ocp = problem.build()
     setup = time.perf_counter() - tic
     if warm_start is None:
-        apply_guess(ocp, heuristic_guess(problem, rate_factors))
+        apply_guess(ocp, guess if guess is not None else heuristic_guess(problem, rate_factors))
     cfg = problem.config
     guess_time = time.perf_counter() - tic - setup
     sol = ocp.solve(ipopt=cfg.ipopt, refinement=cfg.refinement, verbose=verbose,
                     warm_start=warm_start, expand=cfg.expand,
+                    guess_is_solution=guess is not None,
                     objective_format=_carry)
     return sol, {"setup": setup, "guess": guess_time, "total": time.perf_counter() - tic}
