@@ -97,9 +97,11 @@ def per_call(problem: SwingProblem, cache: Path, repeat: int = 20) -> list[dict]
     meshes = {ph.name: ph.method.mesh() for ph in ocp.phases}
     rows = []
     for compiled in (True, False):
-        functions, _, comp = _compile(ocp, Compiler(enabled=compiled, cache_dir=cache), None)
-        tr = Transcription(ocp, meshes, functions=functions)
-        hess = _compile_hessians(tr, comp, Compiler(enabled=compiled, cache_dir=cache), None)
+        # with second derivatives, so that CasADi's own Hessian can be built as well
+        compiler = Compiler(enabled=compiled, cache_dir=cache)
+        functions, _, comp = _compile(ocp, compiler, None)
+        tr = Transcription(ocp, meshes, functions=functions, assembled_hessian=False)
+        hess = _compile_hessians(tr, comp, functions, compiler, None)
         for assembled in (True, False):
             t = time.process_time()
             tr = Transcription(ocp, meshes, functions=functions, point_hessians=hess,
