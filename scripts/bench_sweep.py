@@ -6,7 +6,9 @@ and writes JSON.
 
     python scripts/bench_sweep.py [--quick-only] [--workers N] [--designs N]
                                   [--time-limit MIN] [--out bench-results/sweep.json]
-                                  [--keep DIR]
+                                  [--keep DIR] [--guess RESULT_DIR]
+
+``--guess`` starts every design from a saved result (``golfpin sweep --guess``).
 
 The machine's load average is recorded before and after each sweep: on a shared
 machine other people's jobs slow the designs down.
@@ -24,6 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from golfpin.result import SwingResult
 from golfpin.sweep import load_sweep
 from golfpin.sweep.driver import connect, cpu_count, run_sweep
 
@@ -48,7 +51,7 @@ def _stop(signum, frame):
 
 
 def bench(setting: str, designs: int, workers: int, root: Path,
-          time_limit: float | None = None) -> dict:
+          time_limit: float | None = None, guess: dict | None = None) -> dict:
     src = root / f"{setting}.toml"
     src.write_text(sweep_text(setting, designs))
     out = root / setting
@@ -61,7 +64,7 @@ def bench(setting: str, designs: int, workers: int, root: Path,
             signal.signal(signal.SIGALRM, _stop)
             signal.alarm(int(60 * time_limit))
         try:
-            run = run_sweep(sweep, out, client, log=print, figures=False)
+            run = run_sweep(sweep, out, client, log=print, figures=False, guess=guess)
         finally:
             signal.alarm(0)
     total = time.perf_counter() - tic
@@ -69,6 +72,8 @@ def bench(setting: str, designs: int, workers: int, root: Path,
     cpus = [r["cpu_time"] for r in run.rows if r.get("cpu_time") is not None]
     return {
         "setting": setting, "designs": len(sweep.designs), "workers": workers,
+        "guess": guess["source"] if guess else None,
+        "iterations": [r.get("iterations") for r in run.rows],
         "ok": run.ok, "failed": run.failed,
         "cluster_start_s": started, "solve_loop_s": run.wall_time, "total_s": total,
         "designs_per_min_loop": run.rate,
@@ -99,7 +104,14 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, metavar="MIN",
                     help="stop each sweep after MIN minutes and report the designs that "
                          "finished (the rate then counts only those)")
+    ap.add_argument("--guess", type=Path, metavar="RESULT_DIR",
+                    help="start every design from this saved result")
     args = ap.parse_args()
+    guess = None
+    if args.guess is not None:
+        saved = SwingResult.load(args.guess)
+        guess = {"arrays": saved.arrays, "joint_names": list(saved.joint_names),
+                 "source": str(args.guess)}
     settings = ["quick"] if args.quick_only else ["quick", "paper"]
     results = []
     with tempfile.TemporaryDirectory(prefix="golfpin-bench-sweep-") as tmp:
@@ -107,7 +119,7 @@ def main() -> None:
         root.mkdir(parents=True, exist_ok=True)
         for s in settings:
             results.append(bench(s, min(args.designs, 16), args.workers, root,
-                                 args.time_limit))
+                                 args.time_limit, guess))
             r = {k: (float("nan") if v is None else v) for k, v in results[-1].items()}
             print(f"{s}: {r['ok']}/{r['designs']} ok, {r['designs_per_min_total']:.1f} "
                   f"designs/min including the cluster start ({r['total_s']:.1f} s), "

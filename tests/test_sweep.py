@@ -270,3 +270,54 @@ def test_ctrl_c_stops_the_sweep_with_the_table_written(tmp_path, client):
     assert not (tmp_path / "figures").exists()
     todo, done = plan(sweep, tmp_path)  # the next run does what is left
     assert [d.index for d in todo] == [1, 2] and list(done) == [0]
+
+
+def test_designs_started_from_a_saved_result_equal_the_same_designs_solved_alone(tmp_path):
+    """``golfpin sweep --guess DIR``: every design starts from the saved result (the
+    same start for all, whatever ran before it) and ends where ``golfpin optimize
+    --guess DIR`` of that design alone ends, in fewer iterations than from the
+    heuristic guess; given a result of other joints, a design starts from the
+    heuristic guess and says so in its result."""
+    from golfpin.sweep.worker import DesignTask, solve_design
+    from golfpin.swing import result_guess
+
+    design = sweep_from_dict(_coarse_tables()).designs[0].tables
+    start = solve_alone(design)
+    guess = {"arrays": start.arrays, "joint_names": start.joint_names, "source": "base"}
+
+    def swept(index, given):
+        out = solve_design(DesignTask(index, f"d{index}", "k", design, given))
+        assert out["status"] == "ok", out["reason"]
+        (tmp_path / f"d{index}").mkdir()
+        for name, data in out["files"].items():
+            (tmp_path / f"d{index}" / name).write_bytes(data)
+        return out, SwingResult.load(tmp_path / f"d{index}")
+
+    out, result = swept(0, guess)
+    assert result.solver["guess"] == "the result in base"
+    config = SwingConfig.from_dict(design.get("swing", {}))
+    problem = SwingProblem(load_model(text=start.urdf_text), config)
+    alone, _ = solve_swing(problem, verbose=False, guess=result_guess(problem, start))
+    assert result.metrics["carry"] == pytest.approx(
+        build_result(problem, alone).metrics["carry"], rel=1e-12)
+    assert out["solver"]["iterations"] == alone.iterations < start.solver["iterations"]
+
+    other = {**guess, "joint_names": start.joint_names[:-1]}
+    _, result = swept(1, other)
+    assert result.solver["guess"].startswith("heuristic guess (the result's joints")
+    assert result.metrics["carry"] == pytest.approx(start.metrics["carry"], rel=1e-12)
+
+
+def test_a_bad_guess_directory_is_refused_writing_nothing(tmp_path, capsys):
+    (tmp_path / "sweep.toml").write_text(COARSE + DESIGNS)
+    out = tmp_path / "out"
+    assert main(["sweep", str(tmp_path / "sweep.toml"), "--out", str(out),
+                 "--guess", str(tmp_path / "none")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "result.json" in err, err
+    assert not out.exists()
+
+
+def _coarse_tables() -> dict:
+    import tomllib
+    return {**tomllib.loads(COARSE), "sweep": {"design": [{"club.head_mass": 0.204}]}}

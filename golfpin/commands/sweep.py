@@ -38,6 +38,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-figures", action="store_true",
                         help="do not draw DIR/figures")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument("--guess", type=Path, metavar="DIR",
+                        help="start every design from the saved result in DIR (e.g. the "
+                             "base design's optimum) instead of the heuristic guess; designs "
+                             "of other joints start from the heuristic guess")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -52,6 +56,12 @@ def run(args: argparse.Namespace) -> int:
         raise SpecError("--workers", args.workers,
                         f"an integer in [1, {4 * cpu_count()}] (4 per core at most)")
     sweep = load_sweep(args.sweep)
+    guess = None
+    if args.guess is not None:
+        from golfpin.result import SwingResult
+        saved = SwingResult.load(args.guess)
+        guess = {"arrays": saved.arrays, "joint_names": list(saved.joint_names),
+                 "source": str(args.guess)}
     if args.out.exists() and not args.out.is_dir():
         raise SpecError("--out", str(args.out), "a directory")
     todo, done = plan(sweep, args.out, args.retry_failed) if args.out.is_dir() \
@@ -66,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     log = None if args.quiet else _log
     if not todo:
         result = run_sweep(sweep, args.out, None, retry_failed=args.retry_failed, log=log,
-                           figures=not args.no_figures)
+                           figures=not args.no_figures, guess=guess)
     else:
         if log:
             where = args.scheduler or f"a local cluster of {args.workers or cpu_count()} " \
@@ -76,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         try:
             with connect(args.workers, args.scheduler) as client:
                 result = run_sweep(sweep, args.out, client, retry_failed=args.retry_failed,
-                                   log=log, figures=not args.no_figures)
+                                   log=log, figures=not args.no_figures, guess=guess)
         except KeyboardInterrupt:  # while the cluster starts or closes
             print("golfpin sweep: interrupted (Ctrl-C)", file=sys.stderr)
             return 1

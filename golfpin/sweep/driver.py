@@ -15,10 +15,11 @@ worker died; ``--retry-failed`` on the next run tries again). Finished designs
 rewrite the summary table (at most every :data:`TABLE_INTERVAL` s, and always at the
 end and on Ctrl-C), so the table is close to current whenever the driver stops.
 
-Designs start from the swing's heuristic guess, not from a finished neighbour's
-solution: measured on the quick setting, a neighbour's solution (head mass 0.01 kg
-away) as the primal start took 63 and 70 Ipopt iterations where the heuristic took
-61 and 59, and it would make each result depend on the order the designs finished.
+Designs start from the swing's heuristic guess, or all from one saved result
+(``guess``, ``golfpin sweep --guess DIR``), never from a finished neighbour's
+solution: that would make each result depend on the order the designs finished (and,
+measured on the quick setting without the warm barrier, a neighbour's solution as
+the primal start took 63 and 70 Ipopt iterations where the heuristic took 61 and 59).
 """
 
 from __future__ import annotations
@@ -144,7 +145,8 @@ def plan(sweep, out: Path, retry_failed: bool = False):
 
 
 def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False,
-              log=print, task=solve_design, figures: bool = True) -> SweepRun:
+              log=print, task=solve_design, figures: bool = True,
+              guess: dict | None = None) -> SweepRun:
     """Run every unfinished design of ``sweep`` on ``client``'s cluster.
 
     Parameters
@@ -162,6 +164,9 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
         The function run on the workers (default :func:`solve_design`).
     figures : bool
         Draw a figure per varied field at the end (``out/figures``).
+    guess : dict, optional
+        The saved result every design starts from (:class:`DesignTask`); the same
+        for all, so that no design's start depends on which ran before it.
 
     Returns
     -------
@@ -201,7 +206,8 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
     try:
         write_table()
         if todo:
-            _loop(client, todo, running, outcomes, out, run, log, task, start, write_table)
+            _loop(client, todo, running, outcomes, out, run, log, task, start, write_table,
+                  guess)
     except KeyboardInterrupt:
         run.interrupted = True
         for d in running.values():
@@ -226,7 +232,8 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
     return run
 
 
-def _loop(client, todo, running, outcomes, out, run, log, task, start, write_table):
+def _loop(client, todo, running, outcomes, out, run, log, task, start, write_table,
+          guess=None):
     from distributed import as_completed
 
     queue = deque(todo)
@@ -237,7 +244,8 @@ def _loop(client, todo, running, outcomes, out, run, log, task, start, write_tab
         window = max(1, sum(client.nthreads().values()))
         while queue and len(running) < window:
             d = queue.popleft()
-            t = DesignTask(index=d.index, name=d.name, key=d.key, tables=d.tables)
+            t = DesignTask(index=d.index, name=d.name, key=d.key, tables=d.tables,
+                           guess=guess)
             # a fresh key per submission: the scheduler would hand back an earlier
             # run's outcome (another sweep's on a shared cluster) for a reused key
             fut = client.submit(task, t, key=f"golfpin-design-{d.index}-{d.key[:12]}-"

@@ -42,12 +42,18 @@ class DesignTask:
         The design's SHA-256 (:class:`golfpin.sweep.spec.Design`).
     tables : dict
         ``golfer``, ``club`` and ``swing`` tables as in a ``golfpin optimize`` config.
+    guess : dict, optional
+        A saved result to start from (``golfpin sweep --guess DIR``): its ``arrays``,
+        ``joint_names`` and ``source`` (the directory, for the record). A design whose
+        joints are not the result's starts from the heuristic guess instead, and its
+        result says why (``solver.guess``).
     """
 
     index: int
     name: str
     key: str
     tables: dict
+    guess: dict | None = None
 
 
 def solve_design(task: DesignTask) -> dict:
@@ -75,7 +81,7 @@ def solve_design(task: DesignTask) -> dict:
            "solver": {}, "metrics": {}, "files": {},
            "worker": f"{platform.node()}:{os.getpid()}"}
     try:
-        result, solution = _solve(task.tables)
+        result, solution = _solve(task.tables, task.guess)
         with tempfile.TemporaryDirectory(prefix="golfpin-design-") as tmp:
             result.save(tmp)
             out["files"] = {n: (Path(tmp) / n).read_bytes() for n in RESULT_FILES}
@@ -100,18 +106,30 @@ def solve_design(task: DesignTask) -> dict:
     return out
 
 
-def _solve(tables: dict):
-    """URDF, problem, solve and report for one design's tables (quiet)."""
+def _solve(tables: dict, guess: dict | None = None):
+    """URDF, problem, solve and report for one design's tables (quiet), started from
+    the saved result ``guess`` where its joints fit (:class:`DesignTask`)."""
     from golfpin.anthropometry import GolferSpec
     from golfpin.club import ClubSpec
     from golfpin.model import load_model
     from golfpin.report import build_result
-    from golfpin.swing import SwingConfig, SwingProblem, solve_swing
+    from golfpin.result import ResultError, SwingResult
+    from golfpin.swing import SwingConfig, SwingProblem, result_guess, solve_swing
     from golfpin.urdf import build_urdf
 
     config = SwingConfig.from_dict(tables.get("swing", {}))
     text = build_urdf(GolferSpec.from_dict(tables.get("golfer", {})),
                       ClubSpec.from_dict(tables.get("club", {})))
     problem = SwingProblem(load_model(text=text), config)
-    solution, timings = solve_swing(problem, verbose=False)
-    return build_result(problem, solution, timings), solution
+    start, used = None, "heuristic guess"
+    if guess is not None:
+        try:
+            start = result_guess(problem, SwingResult(arrays=guess["arrays"],
+                                                      joint_names=guess["joint_names"]))
+            used = f"the result in {guess['source']}"
+        except ResultError as exc:
+            used = f"heuristic guess ({exc})"
+    solution, timings = solve_swing(problem, verbose=False, guess=start)
+    result = build_result(problem, solution, timings)
+    result.solver["guess"] = used
+    return result, solution
