@@ -26,9 +26,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from golfpin.result import SwingResult
 from golfpin.sweep import load_sweep
 from golfpin.sweep.driver import connect, cpu_count, run_sweep
+from golfpin.sweep.worker import saved_guess
 
 HEAD_MASSES = (0.190, 0.200, 0.210, 0.220)  # kg
 HEIGHTS = (1.65, 1.72, 1.79, 1.86)  # m
@@ -107,11 +107,7 @@ def main() -> None:
     ap.add_argument("--guess", type=Path, metavar="RESULT_DIR",
                     help="start every design from this saved result")
     args = ap.parse_args()
-    guess = None
-    if args.guess is not None:
-        saved = SwingResult.load(args.guess)
-        guess = {"arrays": saved.arrays, "joint_names": list(saved.joint_names),
-                 "source": str(args.guess)}
+    guess = saved_guess(args.guess) if args.guess is not None else None
     settings = ["quick"] if args.quick_only else ["quick", "paper"]
     results = []
     with tempfile.TemporaryDirectory(prefix="golfpin-bench-sweep-") as tmp:

@@ -278,12 +278,13 @@ def test_designs_started_from_a_saved_result_equal_the_same_designs_solved_alone
     --guess DIR`` of that design alone ends, in fewer iterations than from the
     heuristic guess; given a result of other joints, a design starts from the
     heuristic guess and says so in its result."""
-    from golfpin.sweep.worker import DesignTask, solve_design
+    from golfpin.sweep.worker import DesignTask, saved_guess, solve_design
     from golfpin.swing import result_guess
 
     design = sweep_from_dict(_coarse_tables()).designs[0].tables
     start = solve_alone(design)
-    guess = {"arrays": start.arrays, "joint_names": start.joint_names, "source": "base"}
+    start.save(tmp_path / "base")
+    guess = saved_guess(tmp_path / "base")
 
     def swept(index, given):
         out = solve_design(DesignTask(index, f"d{index}", "k", design, given))
@@ -294,7 +295,7 @@ def test_designs_started_from_a_saved_result_equal_the_same_designs_solved_alone
         return out, SwingResult.load(tmp_path / f"d{index}")
 
     out, result = swept(0, guess)
-    assert result.solver["guess"] == "the result in base"
+    assert result.solver["guess"] == f"the result in {tmp_path / 'base'}"
     config = SwingConfig.from_dict(design.get("swing", {}))
     problem = SwingProblem(load_model(text=start.urdf_text), config)
     alone, _ = solve_swing(problem, verbose=False, guess=result_guess(problem, start))

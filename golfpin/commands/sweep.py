@@ -58,10 +58,8 @@ def run(args: argparse.Namespace) -> int:
     sweep = load_sweep(args.sweep)
     guess = None
     if args.guess is not None:
-        from golfpin.result import SwingResult
-        saved = SwingResult.load(args.guess)
-        guess = {"arrays": saved.arrays, "joint_names": list(saved.joint_names),
-                 "source": str(args.guess)}
+        from golfpin.sweep.worker import saved_guess
+        guess = saved_guess(args.guess)
     if args.out.exists() and not args.out.is_dir():
         raise SpecError("--out", str(args.out), "a directory")
     todo, done = plan(sweep, args.out, args.retry_failed) if args.out.is_dir() \

@@ -178,7 +178,6 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
                       flush=True)
     history: list[MeshIteration] = []
     warm = warm_start.phases if warm_start is not None else {}
-    warm_first = bool(warm) or guess_is_solution
     total_iter = 0
     out = None
     phases: dict = {}
@@ -199,8 +198,8 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
                 lam = multiplier_guess(previous[0], previous[1].lam_z, previous[1].lam_g, tr)
             built = _time.perf_counter() - tic  # compiling is done before the loop
             close = previous is not None and _grew(previous[0], tr) <= tr.ipopt.close_change
-            out = tr.run(tr.layout.pack(guess), progress, it, warm=bool(warm) or warm_first,
-                         multipliers=lam,
+            out = tr.run(tr.layout.pack(guess), progress, it,
+                         warm=bool(warm) or guess_is_solution, multipliers=lam,
                          started=start, close=close)
             tac = _time.perf_counter()
             total_iter += out.iterations

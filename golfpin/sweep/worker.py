@@ -56,6 +56,17 @@ class DesignTask:
     guess: dict | None = None
 
 
+def saved_guess(directory: str | Path) -> dict:
+    """A :class:`DesignTask`'s ``guess`` from the result saved in ``directory``
+    (:meth:`golfpin.result.SwingResult.load`, which raises ``ResultError`` for a
+    missing or corrupt one)."""
+    from golfpin.result import SwingResult
+
+    saved = SwingResult.load(directory)
+    return {"arrays": saved.arrays, "joint_names": list(saved.joint_names),
+            "source": str(directory)}
+
+
 def solve_design(task: DesignTask) -> dict:
     """Solve one design.
 
