@@ -12,6 +12,7 @@ import os
 import signal
 import threading
 import time
+import tomllib
 
 import numpy as np
 import pytest
@@ -281,7 +282,7 @@ def test_designs_started_from_a_saved_result_equal_the_same_designs_solved_alone
     from golfpin.sweep.worker import DesignTask, saved_guess, solve_design
     from golfpin.swing import result_guess
 
-    design = sweep_from_dict(_coarse_tables()).designs[0].tables
+    design = tomllib.loads(COARSE)  # the default golfer and club, coarse
     start = solve_alone(design)
     start.save(tmp_path / "base")
     guess = saved_guess(tmp_path / "base")
@@ -318,7 +319,3 @@ def test_a_bad_guess_directory_is_refused_writing_nothing(tmp_path, capsys):
     assert err.count("\n") == 1 and "result.json" in err, err
     assert not out.exists()
 
-
-def _coarse_tables() -> dict:
-    import tomllib
-    return {**tomllib.loads(COARSE), "sweep": {"design": [{"club.head_mass": 0.204}]}}
