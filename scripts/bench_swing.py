@@ -56,7 +56,9 @@ def run(problem: SwingProblem, args, cache: Path) -> dict:
                     ip, blas_threads=args.threads or None,
                     options={**(ip.options or {}), **dict(_option(o) for o in args.option)},
                     warm_options={**(ip.warm_options or {}),
-                                  **dict(_option(o) for o in args.warm_option)}),
+                                  **dict(_option(o) for o in args.warm_option)},
+                    refined_options={**(ip.refined_options or {}),
+                                     **dict(_option(o) for o in args.refined_option)}),
                 refinement=dataclasses.replace(
                     cfg.refinement,
                     margin=cfg.refinement.margin if args.margin is None else args.margin,
@@ -185,6 +187,9 @@ def main() -> None:
     ap.add_argument("--warm-option", action="append", default=[], metavar="NAME=VALUE",
                     help="an Ipopt option for the warm-started meshes (repeatable; e.g. "
                     "mu_strategy=adaptive undoes the barrier lever)")
+    ap.add_argument("--refined-option", action="append", default=[], metavar="NAME=VALUE",
+                    help="an Ipopt option for the refined meshes only (repeatable; e.g. "
+                    "alpha_for_y=primal undoes the multiplier-step lever)")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                     help="a SwingConfig field (TOML value syntax, repeatable)")
     ap.add_argument("--per-call", type=int, metavar="INTERVALS",
@@ -224,6 +229,7 @@ def main() -> None:
     out = {"machine": platform.platform(), "processor": platform.processor(),
            "cpu": _cpu_model(), "blas": blas_config(),
            "levers": {"compile": not args.no_compile, "warm_options": args.warm_option,
+                      "refined_options": args.refined_option,
                       "options": args.option,
                       "assembled_hessian": not args.no_assembled_hessian,
                       "config": args.set, "margin": args.margin, "decay": args.decay,

@@ -106,8 +106,11 @@ class Ipopt:
         Any further Ipopt options by their Ipopt names, passed through unchanged
         (they override the fields above).
     warm_options : mapping, optional
-        Ipopt options for warm-started NLPs only (every refined mesh), overriding
-        ``options`` there.
+        Ipopt options for warm-started NLPs only (every refined mesh, and a first
+        mesh started from a solution), overriding ``options`` there.
+    refined_options : mapping, optional
+        Ipopt options for the NLPs of refined meshes only (started from the
+        previous mesh's solution), overriding ``options`` and ``warm_options`` there.
     """
 
     tol: float = 1e-10
@@ -122,14 +125,16 @@ class Ipopt:
     blas_threads: int | None = 1
     options: Mapping[str, Any] | None = None
     warm_options: Mapping[str, Any] | None = None
+    refined_options: Mapping[str, Any] | None = None
 
     def to_casadi(self, warm: bool = False, multipliers: bool = False,
-                  close: bool = False) -> dict:
+                  close: bool = False, refined: bool = False) -> dict:
         """The ``ipopt.*`` entries of a casadi ``nlpsol`` options dictionary.
 
         ``warm``: the primal guess is a previous solution; ``multipliers``: its
         multipliers are given too (Ipopt's ``warm_start_init_point``); ``close``: on
-        a mesh close to the solved one (:attr:`close_mu_init`).
+        a mesh close to the solved one (:attr:`close_mu_init`); ``refined``: the NLP
+        of a refined mesh (:attr:`refined_options`).
         """
         opts = {"tol": self.tol, "max_iter": self.max_iter,
                 "acceptable_tol": self.acceptable_tol, "linear_solver": self.linear_solver,
@@ -147,6 +152,8 @@ class Ipopt:
         opts.update(self.options or {})
         if warm:
             opts.update(self.warm_options or {})
+        if refined:
+            opts.update(self.refined_options or {})
         return {f"ipopt.{k}": v for k, v in opts.items()}
 
 

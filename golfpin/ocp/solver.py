@@ -200,7 +200,7 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
             close = previous is not None and _grew(previous[0], tr) <= tr.ipopt.close_change
             out = tr.run(tr.layout.pack(guess), progress, it,
                          warm=bool(warm) or guess_is_solution, multipliers=lam,
-                         started=start, close=close)
+                         started=start, close=close, refined=previous is not None)
             tac = _time.perf_counter()
             total_iter += out.iterations
             phases = tr.phase_solutions(out.w)

@@ -398,7 +398,8 @@ class Transcription:
     def run(self, w0: np.ndarray, progress: Callable[[Progress], None] | None = None,
             mesh_iteration: int = 0, warm: bool = False,
             multipliers: tuple[np.ndarray, np.ndarray] | None = None,
-            started: float | None = None, close: bool = False) -> NLPResult:
+            started: float | None = None, close: bool = False,
+            refined: bool = False) -> NLPResult:
         """Solve from ``w0`` (and, optionally, multipliers ``(lam_z, lam_g)``).
 
         ``warm`` marks ``w0`` as a previous solution (Ipopt's warm-start barrier
@@ -408,7 +409,8 @@ class Transcription:
         a handler during the solve) return the last iterate. ``started``
         (``time.perf_counter()``) is where :attr:`Progress.elapsed` counts from
         (default: now). ``close``: the mesh is close to the one ``w0`` was solved on
-        (:attr:`Ipopt.close_mu_init`).
+        (:attr:`Ipopt.close_mu_init`); ``refined``: a refined mesh
+        (:attr:`Ipopt.refined_options`).
         """
         started = _time.perf_counter() if started is None else started
         lbg, ubg, lbz, ubz = self.lbg, self.ubg, self.lbz, self.ubz
@@ -427,7 +429,7 @@ class Transcription:
                 "error_on_fail": False,
                 **({"hess_lag": self.hessian} if self.hessian is not None else {}),
                 **self.casadi_options,
-                **self.ipopt.to_casadi(warm, multipliers is not None, close)}
+                **self.ipopt.to_casadi(warm, multipliers is not None, close, refined)}
         z0 = np.clip(self.to_z(w0), self.lbz, self.ubz)
         args = {"x0": z0, "lbx": self.lbz, "ubx": self.ubz, "lbg": self.lbg, "ubg": self.ubg}
         if multipliers is not None:
