@@ -303,6 +303,9 @@ def test_config_subtables_change_only_their_fields_and_round_trip():
     assert cfg.ipopt.max_iter == 50 and cfg.ipopt.tol == 1e-10
     assert dict(cfg.ipopt.options) == {**SWING_IPOPT.options, "print_level": 0}
     assert dict(cfg.ipopt.warm_options) == {"mu_strategy": "monotone"}
+    assert dict(cfg.ipopt.refined_options) == dict(SWING_IPOPT.refined_options)
+    mine = SwingConfig.from_dict({"ipopt": {"refined_options": {"alpha_for_y": "primal"}}})
+    assert dict(mine.ipopt.refined_options) == {"alpha_for_y": "primal"}
     warm = SwingConfig.from_dict({"ipopt": {"warm_options": {"mu_strategy": "adaptive"}}})
     assert dict(warm.ipopt.warm_options) == {"mu_strategy": "adaptive"}
     with pytest.raises(SpecError, match="warm_options.mu_strategy"):

@@ -36,13 +36,32 @@ SWING_REFINEMENT = Refinement(tolerance=1e-5, max_iterations=12, min_degree=3, m
 #: - MUMPS ordered by approximate minimum fill (``mumps_pivot_order = 2``) instead of
 #:   its automatic choice (PORD here): about 40 % less CPU time per iteration on the
 #:   swing's KKT systems;
-#: - a barrier of 1e-9 instead of 1e-6 on a refined mesh that adds at most 5 % points
-#:   (:attr:`golfpin.ocp.Ipopt.close_mu_init`): the last five meshes of the default
-#:   took 177 instead of 361 iterations, the same meshes and carry.
-SWING_IPOPT = Ipopt(tol=1e-10, max_iter=20000, close_mu_init=1e-9,
+#: - on a refined mesh that adds at most 25 % points, the barrier that the previous
+#:   NLP ended at (1e-11, Ipopt's ``mu_min``; :attr:`golfpin.ocp.Ipopt.close_mu_init`,
+#:   ``close_change``) instead of 1e-6: the solution moves little, and from 1e-6 the
+#:   barrier's fall back to 1e-9 and then 1e-11 took 20 to 30 iterations each, the
+#:   steps cut short by the bounds. Third session (previous default): 1e-9 on meshes
+#:   adding at most 5 %, the last five meshes 177 instead of 361 iterations; sixth
+#:   session (today's default): 1e-11 on meshes adding at most 25 %, 280 instead of
+#:   338 iterations in all (meshes 4 to 7: 23 / 15 / 11 / 5, and one more mesh of 5,
+#:   against 50 / 25 / 14 / 26), carry 211.562926291 against 211.562926474 m (the
+#:   final meshes differ by 2 points). 1e-11 on every refined mesh lost an optimum
+#:   (mesh 1 79 iterations, carry 4e-7 lower); 1e-10 on meshes adding at most 25 %:
+#:   304 iterations;
+#: - on refined meshes the constraint multipliers take the full step
+#:   (``alpha_for_y = "full"``, :attr:`~golfpin.ocp.Ipopt.refined_options`) instead
+#:   of the primal step length: after the warm start and after each fall of the
+#:   barrier the primal steps are cut short by the bounds for several iterations,
+#:   and the multipliers need not wait for them (default problem: 338 instead of
+#:   374 Ipopt iterations, meshes 1 to 4 152 instead of 190, the same meshes and
+#:   carry). Not on a first mesh: from the heuristic guess it took 171 instead of
+#:   121 iterations, and from a saved optimum (``--guess``) it left that optimum
+#:   for a neighbouring one 5e-7 worse in J.
+SWING_IPOPT = Ipopt(tol=1e-10, max_iter=20000, close_mu_init=1e-11, close_change=0.25,
                     options=MappingProxyType({"mu_strategy": "adaptive",
                                               "mumps_pivot_order": 2}),
-                    warm_options=MappingProxyType({"mu_strategy": "monotone"}))
+                    warm_options=MappingProxyType({"mu_strategy": "monotone"}),
+                    refined_options=MappingProxyType({"alpha_for_y": "full"}))
 
 MU_STRATEGIES = ("adaptive", "monotone")
 GENERATORS = ("one-sided", "two-way")
@@ -148,10 +167,12 @@ class SwingConfig:
         Mesh refinement (:data:`SWING_REFINEMENT`: the paper's tolerance 1e-5).
     ipopt : golfpin.ocp.Ipopt
         Ipopt settings (:data:`SWING_IPOPT`: the paper's tolerance 1e-10 and 20000
-        iterations). ``[swing.ipopt] options`` and ``warm_options`` are merged into
-        the swing's, name by name; ``warm_options`` apply to the refined meshes and
-        override ``options`` there, so a file that wants the adaptive barrier on every
-        mesh sets ``warm_options.mu_strategy = "adaptive"`` as well.
+        iterations). ``[swing.ipopt] options``, ``warm_options`` and
+        ``refined_options`` are merged into the swing's, name by name;
+        ``warm_options`` apply to the refined meshes (and a first mesh started from a
+        saved result) and override ``options`` there, so a file that wants the
+        adaptive barrier on every mesh sets ``warm_options.mu_strategy = "adaptive"``
+        as well; ``refined_options`` apply to the refined meshes only, over both.
     activation : str
         ``"collocation"`` (default: free activation profiles) or ``"eq1"``: each
         generator follows the paper's Eq. 1, its onset and offset optimised
@@ -293,6 +314,7 @@ class SwingConfig:
         ip = {f.name: getattr(self.ipopt, f.name) for f in fields(self.ipopt)}
         ip["options"] = dict(ip["options"] or {})
         ip["warm_options"] = dict(ip["warm_options"] or {})
+        ip["refined_options"] = dict(ip["refined_options"] or {})
         out["ipopt"] = ip
         return out
 
@@ -321,7 +343,7 @@ def _updated(table: str, default, data):
             check_int(f"{table}.{name}", value, -(10**9), 10**9)
         elif isinstance(example, float):
             check_real(f"{table}.{name}", value)
-    for name in ("options", "warm_options"):
+    for name in ("options", "warm_options", "refined_options"):
         if name in data:
             if not isinstance(data[name], dict):
                 raise SpecError(f"{table}.{name}", data[name], "a table of Ipopt options")
@@ -346,7 +368,7 @@ def _check_ipopt(ip: Ipopt) -> None:
         if getattr(ip, name) is not None:
             check_real(f"swing.ipopt.{name}", getattr(ip, name), 0, 1)
     check_real("swing.ipopt.close_change", ip.close_change, 0, 1, lo_open=False)
-    for name in ("options", "warm_options"):
+    for name in ("options", "warm_options", "refined_options"):
         mu = (getattr(ip, name) or {}).get("mu_strategy", "monotone")
         if mu not in MU_STRATEGIES:
             raise SpecError(f"swing.ipopt.{name}.mu_strategy", mu,
