@@ -118,14 +118,16 @@ def initial_guess(phase: Phase, mesh: Mesh, warm: PhaseSolution | None = None) -
         u[:, i] = v.guess if v.guess is not None else _centre((v.lower, v.upper), 0.0)
     p = np.array([v.guess if v.guess is not None else _centre((v.lower, v.upper), 0.0)
                   for v in phase.parameters], dtype=float)
-    if warm is not None:
+    if warm is not None:  # every state and control interpolated at once
         tw = warm.t0 + (warm.tf - warm.t0) * s
+        xw = warm.state_at(tw) if warm.state_names else None
+        uw = warm.control_at(tw[:-1]) if warm.control_names else None
         for i, n in enumerate(phase.state_names):
             if n in warm.state_names:
-                x[:, i] = warm.value(n, tw)
+                x[:, i] = xw[:, warm.state_names.index(n)]
         for i, n in enumerate(phase.control_names):
             if n in warm.control_names:
-                u[:, i] = warm.value(n, tw[:-1])
+                u[:, i] = uw[:, warm.control_names.index(n)]
         for i, n in enumerate(phase.parameter_names):
             if n in warm.parameters:
                 p[i] = warm.parameters[n]

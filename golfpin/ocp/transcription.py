@@ -380,12 +380,18 @@ class Transcription:
     def _differentiation(mesh: Mesh):
         """Block matrix ``D`` ((N+1) x N, so that ``X @ D`` are the derivatives) and h/2."""
         n, off = mesh.points, mesh.offsets
-        D = np.zeros((n + 1, n))
-        for k, nk in enumerate(mesh.degrees):
-            D[off[k]: off[k] + nk + 1, off[k]: off[k] + nk] = lgr.differentiation_matrix(nk).T
+        rows, cols, vals = [], [], []
+        for k, nk in enumerate(mesh.degrees):  # block k: its nodes x its points
+            d = lgr.differentiation_matrix(nk).T
+            r, c = np.nonzero(d)
+            rows.append(r + off[k])
+            cols.append(c + off[k])
+            vals.append(d[r, c])
         h = np.diff(mesh.breakpoints)
         alpha = np.repeat(h / 2.0, mesh.degrees)
-        return ca.DM(ca.sparsify(ca.DM(D))), ca.DM(alpha)
+        D = ca.DM.triplet(np.concatenate(rows).tolist(), np.concatenate(cols).tolist(),
+                          ca.DM(np.concatenate(vals)), n + 1, n)
+        return D, ca.DM(alpha)
 
     def to_w(self, z: np.ndarray) -> np.ndarray:
         """Physical decision vector from the scaled NLP variable."""
