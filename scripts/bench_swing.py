@@ -197,6 +197,11 @@ def main() -> None:
                     "initial mesh of this many swing intervals")
     ap.add_argument("--verbose", action="store_true")
     args = ap.parse_args()
+    for flag, given in (("--option", args.option), ("--warm-option", args.warm_option),
+                        ("--refined-option", args.refined_option)):
+        for text in given:
+            if "=" not in text or not text.split("=", 1)[0]:
+                ap.error(f"{flag} {text!r}: expected NAME=VALUE (an Ipopt option)")
     tic = time.perf_counter()
     gm = load_model()
     config = SwingConfig.from_toml(args.config) if args.config else SwingConfig()
