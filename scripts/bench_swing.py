@@ -67,7 +67,8 @@ def run(problem: SwingProblem, args, cache: Path) -> dict:
                 verbose=args.verbose, expand=cfg.expand,
                 compiler=Compiler(enabled=not args.no_compile, cache_dir=cache),
                 warm_multipliers=not args.no_warm_multipliers,
-                assembled_hessian=not args.no_assembled_hessian)
+                assembled_hessian=not args.no_assembled_hessian,
+                defects=args.defects or cfg.defect_form)
     total, cpu = time.perf_counter() - tic, time.process_time() - cpu
     fl = sol["flight"]
     compile_s = sum(c["seconds"] for c in sol.compilation.values())
@@ -172,6 +173,9 @@ def main() -> None:
     ap.add_argument("--no-warm-multipliers", action="store_true")
     ap.add_argument("--no-assembled-hessian", action="store_true",
                     help="CasADi's Hessian of the whole NLP instead of the assembled one")
+    ap.add_argument("--defects", choices=("differential", "integral"),
+                    help="the defect constraints' form (default the swing's: "
+                    "SwingConfig.defect_form)")
     ap.add_argument("--threads", type=int, default=1, help="BLAS threads (0: environment)")
     ap.add_argument("--cache", type=Path, help="compiled cache (default: a fresh one, so "
                     "the first run is cold and the second warm)")

@@ -46,7 +46,8 @@ def run(p: SwingProblem, compiler: Compiler, saved: Path | None = None) -> tuple
     guess = heuristic_guess(p) if saved is None else result_guess(p, SwingResult.load(saved))
     apply_guess(ocp, guess)
     sol = ocp.solve(ipopt=cfg.ipopt, refinement=cfg.refinement, verbose=False,
-                    expand=cfg.expand, compiler=compiler, guess_is_solution=saved is not None)
+                    expand=cfg.expand, defects=cfg.defect_form, compiler=compiler,
+                    guess_is_solution=saved is not None)
     row = {"wall_s": time.perf_counter() - tic, "cpu_s": time.process_time() - cpu,
            "iterations": sol.iterations,
            "per_mesh": [m.nlp_iterations for m in sol.mesh_history],

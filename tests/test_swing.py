@@ -280,7 +280,7 @@ def test_carry_of_the_launch_matches_the_flight_model(solved, problem):
     ("initial_angles", (0, -70, 0)), ("downswing_time", (0.5, 0.2)),
     ("restitution", 1.5), ("restitution", "x"), ("law", "magic"), ("max_sidespin", -1.0),
     ("activation_range", (-1.0, 1.0)), ("rtd_joints", ("tors",)),
-    ("implicit", "no"), ("ipopt", {"max_iter": -5}), ("ipopt", {"tol": 0.0}),
+    ("implicit", "no"), ("defects", "implicit"), ("ipopt", {"max_iter": -5}), ("ipopt", {"tol": 0.0}),
     ("ipopt", {"options": {"mu_strategy": "fast"}}), ("ipopt", {"maxiter": 5}),
     ("refinement", {"max_iterations": -1}), ("refinement", {"min_degree": 9}),
     ("refinement", {"tolerance": "tight"}), ("refinement", 3),
@@ -315,6 +315,15 @@ def test_config_subtables_change_only_their_fields_and_round_trip():
             SwingConfig.from_dict({"ipopt": {field: bad}})
     again = SwingConfig.from_dict(cfg.to_dict())
     assert again.to_dict() == cfg.to_dict()
+
+
+def test_defect_form_follows_the_dynamics_unless_given():
+    assert SwingConfig().defect_form == "integral"
+    assert SwingConfig(implicit=False).defect_form == "differential"
+    assert SwingConfig().replace(implicit=False).defect_form == "differential"
+    given = SwingConfig.from_dict({"defects": "differential"})
+    assert given.defect_form == "differential"
+    assert SwingConfig.from_dict(given.to_dict()).defect_form == "differential"
 
 
 def test_initial_angle_outside_the_urdf_range_is_refused():

@@ -36,7 +36,7 @@ from golfpin.ocp.mesh import LGR, Mesh, MeshIteration, Refinement
 from golfpin.ocp.problem import Endpoints, Group, Phase, PhaseEnd, Problem, ProblemError, Var
 from golfpin.ocp.solution import PhaseSolution, Resimulation, Solution
 from golfpin.ocp.solver import solve
-from golfpin.ocp.transcription import Layout, NLPResult, Transcription
+from golfpin.ocp.transcription import DEFECT_FORMS, Layout, NLPResult, Transcription
 
 __all__ = [
     "Group",
@@ -59,5 +59,6 @@ __all__ = [
     "Resimulation",
     "Solution",
     "Transcription",
+    "DEFECT_FORMS",
     "solve",
 ]

@@ -220,7 +220,13 @@ def multiplier_guess(old: Transcription, lam_z: np.ndarray, lam_g: np.ndarray,
         if per_point:
             ma, mb = old.layout[phase].mesh, new.layout[phase].mesh
             width = (sa.stop - sa.start) // ma.points
-            lg[sb] = _per_point(lam_g[sa], ma, mb, width, local=kind == "defects").ravel()
+            lam = lam_g[sa]
+            if kind == "defects":  # moved in the differential form's terms
+                lam = old.to_differential(phase, lam.reshape(ma.points, width))
+            lam = _per_point(lam, ma, mb, width, local=kind == "defects")
+            if kind == "defects":
+                lam = new.from_differential(phase, lam)
+            lg[sb] = lam.ravel()
         elif sa.stop - sa.start == sb.stop - sb.start:
             lg[sb] = lam_g[sa]
     return lz, lg

@@ -65,6 +65,10 @@ class PointBlock:
         Each path constraint's block in ``g`` (``m x n``), in point-function order.
     lagrange : bool
         The phase has Lagrange terms (its last integrand is in the objective).
+    defect_map : casadi.DM or None
+        For integral-form defects, the ``n x n`` block-diagonal integration matrix
+        ``A`` that maps their multipliers to the per-point ones of ``phi``
+        (``lambda^d = lambda^int A``); None for differential defects.
     """
 
     fun: ca.Function
@@ -87,6 +91,7 @@ class PointBlock:
     defect_rows: slice
     path_rows: list
     lagrange: bool
+    defect_map: ca.DM | None = None
 
 
 def point_hessian(b: PointBlock, fun: ca.Function | None = None) -> ca.Function:
@@ -170,6 +175,8 @@ def lagrangian_hessian(z: ca.MX, blocks: Sequence[PointBlock], endpoint_lagrangi
         Y = ca.reshape(z[idx.ravel().tolist()], idx.shape[1], b.n)
         C = ca.DM(np.vstack([b.fractions, b.alpha, b.weights]))
         lam_d = ca.reshape(lam_g[b.defect_rows], b.nx, b.n)
+        if b.defect_map is not None:
+            lam_d = ca.mtimes(lam_d, b.defect_map)
         paths = [ca.reshape(lam_g[r], (r.stop - r.start) // b.n, b.n) for r in b.path_rows]
         M = ca.vertcat(lam_d, *paths, ca.repmat(lam_f / objective_scale, 1, b.n))
         H = hfun.map(b.n)(Y, C, M)

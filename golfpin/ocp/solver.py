@@ -94,7 +94,8 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
           casadi_options: Mapping[str, Any] | None = None,
           compiler: Compiler | bool | None = None, warm_multipliers: bool = True,
           objective_format: Callable[[float], str] | None = None,
-          assembled_hessian: bool = True, guess_is_solution: bool = False) -> Solution:
+          assembled_hessian: bool = True, guess_is_solution: bool = False,
+          defects: str = "differential") -> Solution:
     """Solve ``problem`` with LGR collocation, Ipopt and ph mesh refinement.
 
     Parameters
@@ -143,6 +144,11 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
         interior (measured on the swing's first mesh: 179 iterations from its own
         optimum against 120 from the heuristic guess).
 
+    defects : str
+        The form of the defect constraints, ``"differential"`` (default) or
+        ``"integral"`` (:mod:`golfpin.ocp.transcription`): the same optimum on every
+        mesh, different KKT systems.
+
     Returns
     -------
     Solution
@@ -168,7 +174,8 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
         # the per-point Hessians need only the phases' point data (scaling, not the
         # mesh): read them from a transcription that builds no Hessian
         probe = Transcription(problem, meshes, expand=expand, ipopt=ipopt, functions=functions,
-                              casadi_options=casadi_options, assembled_hessian=False)
+                              casadi_options=casadi_options, assembled_hessian=False,
+                              defects=defects)
         hessians = _compile_hessians(probe, compilation, functions, compiler,
                                      print if verbose else None)
     if verbose:
@@ -190,7 +197,7 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
             tic, cpu = _time.perf_counter(), _time.process_time()
             tr = Transcription(problem, meshes, expand=expand, ipopt=ipopt, functions=functions,
                                casadi_options=casadi_options, point_hessians=hessians,
-                               assembled_hessian=assembled_hessian)
+                               assembled_hessian=assembled_hessian, defects=defects)
             guess = {ph.name: initial_guess(ph, meshes[ph.name], warm.get(ph.name))
                      for ph in problem.phases}
             lam = None

@@ -18,8 +18,13 @@ Hessian of the Lagrangian is exact, assembled from per-point Hessians
 (:mod:`golfpin.ocp.hessian`) unless named integrals couple the points.
 
 In interval ``k`` of fraction length ``h_k`` with ``n_k`` points the defect is
-``D_k X_k - (tf - t0) h_k / 2 F_k = 0``; integrals are
-``(tf - t0) sum_k h_k / 2 sum_j w_j g_kj``.
+``D_k X_k - (tf - t0) h_k / 2 F_k = 0`` (``defects="differential"``), or in the
+integral form (``defects="integral"``) ``X_kj - X_k0 - (tf - t0) h_k / 2 (A_k F_k)_j = 0``
+for the interval's nodes ``j = 1 .. n_k`` after its first, with the LGR integration
+matrix ``A_k = D_k[:, 1:]^-1`` (its last row is the quadrature weights): the same
+equations, each interval's rows multiplied by ``A_k`` (Garg et al. 2010), so the same
+optimum on a mesh; their multipliers are ``lam_int = lam_diff D_k[:, 1:]``. Integrals
+are ``(tf - t0) sum_k h_k / 2 sum_j w_j g_kj``.
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+import scipy.sparse as sps
 
 from golfpin.ocp import lgr
 from golfpin.ocp.hessian import PointBlock, lagrangian_hessian
@@ -47,7 +53,10 @@ from golfpin.ocp.problem import (
 )
 from golfpin.ocp.solution import PhaseSolution
 
-__all__ = ["Layout", "NLPResult", "PhaseSlices", "Transcription"]
+__all__ = ["DEFECT_FORMS", "Layout", "NLPResult", "PhaseSlices", "Transcription"]
+
+#: The forms of the defect constraints (module docstring).
+DEFECT_FORMS = ("differential", "integral")
 
 
 @dataclass(frozen=True)
@@ -186,6 +195,14 @@ class Layout:
         return w
 
 
+def _dm(m) -> ca.DM:
+    """A casadi sparse DM of a scipy sparse matrix (its structural nonzeros)."""
+    m = sps.csc_matrix(m)
+    m.sort_indices()
+    return ca.DM(ca.Sparsity(m.shape[0], m.shape[1], m.indptr.tolist(), m.indices.tolist()),
+                 m.data)
+
+
 def _auto_scale(lo: float, hi: float, user: float | None) -> tuple[float, float]:
     if user is not None:
         return user, 0.0
@@ -215,6 +232,9 @@ class Transcription:
         instead of CasADi's Hessian of the whole NLP.
     point_hessians : dict, optional
         Per phase a (compiled) :func:`~golfpin.ocp.hessian.point_hessian`.
+    defects : str
+        ``"differential"`` (default) or ``"integral"``: the form of the defect
+        constraints (module docstring).
 
     Attributes
     ----------
@@ -232,7 +252,11 @@ class Transcription:
     def __init__(self, problem: Problem, meshes: Mapping[str, Mesh], expand: bool = False,
                  ipopt: Ipopt | None = None, functions=None,
                  casadi_options: Mapping[str, Any] | None = None,
-                 assembled_hessian: bool = True, point_hessians=None):
+                 assembled_hessian: bool = True, point_hessians=None,
+                 defects: str = "differential"):
+        if defects not in DEFECT_FORMS:
+            raise ProblemError(f"defects = {defects!r} must be one of {DEFECT_FORMS}")
+        self.defects = defects
         self.problem = problem
         self.meshes = dict(meshes)
         self.functions = functions or {ph.name: ph.point_function() for ph in problem.phases}
@@ -295,10 +319,14 @@ class Transcription:
             nodes = mesh.nodes()
             tc = t0 + (tf - t0) * ca.DM(nodes[:-1]).T
             F, G, Q = fun.map(n)(X[:, :n], U, p, tc)
-            D, alpha = self._differentiation(mesh)
             sx = scale[s.x][: s.nx]
-            defect = ca.mtimes(ca.diag(ca.DM(1.0 / sx)),
-                               ca.mtimes(X, D) - (tf - t0) * ca.mtimes(F, ca.diag(alpha)))
+            if defects == "integral":
+                D, M = self._integration(mesh)
+                rate = ca.mtimes(F, M)
+            else:
+                D, alpha = self._differentiation(mesh)
+                rate = ca.mtimes(F, ca.diag(alpha))
+            defect = ca.mtimes(ca.diag(ca.DM(1.0 / sx)), ca.mtimes(X, D) - (tf - t0) * rate)
             add(f"{ph.name}.defects", defect, np.zeros(s.nx * n), np.zeros(s.nx * n), 1.0)
             row, path_rows = 0, []
             for c in paths:
@@ -374,7 +402,48 @@ class Transcription:
             mesh.quadrature_weights(), scale[s.x][: s.nx],
             np.concatenate([c.scale for c in paths]) if paths else np.zeros(0),
             self.blocks[f"{ph.name}.defects"],
-            path_rows, bool(ph.lagrange_terms))
+            path_rows, bool(ph.lagrange_terms),
+            _dm(self._blocks(mesh, "A")) if self.defects == "integral" else None)
+
+    @staticmethod
+    def _blocks(mesh: Mesh, which: str):
+        """Block-diagonal ``N x N`` sparse matrix of each interval's ``A_k``
+        (``which="A"``, the integration matrix ``D_k[:, 1:]^-1``) or ``D_k[:, 1:]``."""
+        blocks = []
+        for nk in mesh.degrees:
+            d = lgr.differentiation_matrix(nk)[:, 1:]
+            blocks.append(np.linalg.inv(d) if which == "A" else d)
+        return sps.block_diag(blocks, format="csc")
+
+    def to_differential(self, name: str, lam: np.ndarray) -> np.ndarray:
+        """Defect multipliers of phase ``name`` (``N x nx``, a row per point) in the
+        differential form's terms (the identity for differential defects)."""
+        if self.defects == "differential":
+            return lam
+        return self._blocks(self.layout[name].mesh, "A").T @ lam
+
+    def from_differential(self, name: str, lam: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`to_differential`."""
+        if self.defects == "differential":
+            return lam
+        return self._blocks(self.layout[name].mesh, "D").T @ lam
+
+    @staticmethod
+    def _integration(mesh: Mesh):
+        """``(D, M)`` of the integral form: ``X @ D`` are each interval's nodes after
+        its first minus its first, ``F @ M`` the integrals ``h/2 A_k F_k`` (per column)."""
+        n, off = mesh.points, mesh.offsets
+        rows, cols, vals = [], [], []
+        for k, nk in enumerate(mesh.degrees):
+            j = np.arange(nk)
+            rows += [off[k] + 1 + j, np.full(nk, off[k])]
+            cols += [off[k] + j, off[k] + j]
+            vals += [np.ones(nk), -np.ones(nk)]
+        D = ca.DM.triplet(np.concatenate(rows).tolist(), np.concatenate(cols).tolist(),
+                          ca.DM(np.concatenate(vals)), n + 1, n)
+        h = np.diff(mesh.breakpoints)
+        A = Transcription._blocks(mesh, "A")
+        return D, _dm((sps.diags(np.repeat(h / 2.0, mesh.degrees)) @ A).T)
 
     @staticmethod
     def _differentiation(mesh: Mesh):

@@ -17,7 +17,7 @@ from golfpin.anthropometry import load_toml
 from golfpin.ball.coefficients import DEFAULT_LAW, law_by_name
 from golfpin.ball.contact_laws import DEFAULT_TANGENTIAL, tangential_by_name
 from golfpin.errors import SpecError, check_int, check_known_fields, check_pair, check_real
-from golfpin.ocp import Ipopt, Refinement
+from golfpin.ocp import DEFECT_FORMS, Ipopt, Refinement
 from golfpin.urdf import GOLFER_JOINTS
 
 #: The swing's refinement: the paper's mesh tolerance 1e-5; intervals are split once
@@ -159,6 +159,17 @@ class SwingConfig:
         takes 29 s instead of 12 s to compile, once for every new model, and sweeps
         and fits solve new models. The mesh error estimate uses the forward dynamics
         either way, so it measures the real equations of motion.
+    defects : str or None
+        The form of the collocation defects (:mod:`golfpin.ocp.transcription`):
+        ``"integral"`` or ``"differential"``, the same equations and the same optimum
+        on every mesh. Default (None): integral for the implicit dynamics,
+        differential for the explicit ones, by measurement on the default problem
+        (seventh session, ``scripts/bench_swing.py --defects``; README, Speed): with
+        the implicit dynamics the defects are linear and MUMPS factorises the integral
+        form's KKT systems in about 0.73x the time (the whole optimisation 25.2 against
+        30.5 s, the same meshes and carry to 1e-9); with the ABA in the defects the
+        integral rows couple every point of an interval nonlinearly and cost more
+        (37.0 against 27.5 s). :attr:`defect_form` is the resolved value.
     expand : bool
         Expand the NLP to SX, or keep it MX (default; the MX NLP builds much faster
         and, with the compiled point functions, solves faster: the explicit form
@@ -208,6 +219,7 @@ class SwingConfig:
     flight_intervals: int = 4
     flight_degree: int = 5
     implicit: bool = True
+    defects: str | None = None
     expand: bool = False
     refinement: Refinement = field(default=SWING_REFINEMENT)
     ipopt: Ipopt = field(default=SWING_IPOPT)
@@ -265,6 +277,8 @@ class SwingConfig:
         for name in ("implicit", "expand"):
             if not isinstance(getattr(self, name), bool):
                 raise SpecError(f"swing.{name}", getattr(self, name), "true or false")
+        if self.defects is not None and self.defects not in DEFECT_FORMS:
+            raise SpecError("swing.defects", self.defects, " or ".join(map(repr, DEFECT_FORMS)))
         joints = (self.rtd_joints,) if isinstance(self.rtd_joints, str) else self.rtd_joints
         try:
             joints = tuple(joints)
@@ -289,6 +303,13 @@ class SwingConfig:
         s(self, "eq1_smoothing", check_real("swing.eq1_smoothing", self.eq1_smoothing, 0.001,
                                             0.02, lo_open=False, unit="s"))
         s(self, "eq1_starts", check_int("swing.eq1_starts", self.eq1_starts, 1, 200))
+
+    @property
+    def defect_form(self) -> str:
+        """:attr:`defects` resolved: integral for implicit dynamics, else differential."""
+        if self.defects is not None:
+            return self.defects
+        return "integral" if self.implicit else "differential"
 
     @classmethod
     def from_dict(cls, data: dict) -> SwingConfig:

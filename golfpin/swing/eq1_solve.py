@@ -290,11 +290,13 @@ def solve_eq1(problem, *, starts: int | None = None, seed: int = 0, verbose: boo
         if margin is not None:  # the angle bounds widened first, then from there
             with widened_angle_bounds(search_ocp, search, margin):
                 sol = search_ocp.solve(ipopt=cfg.ipopt, refinement=first_mesh,
-                                       verbose=False, expand=cfg.expand)
+                                       verbose=False, expand=cfg.expand,
+                                       defects=cfg.defect_form)
             if not sol.success:
                 return sol, None
         sol = search_ocp.solve(ipopt=cfg.ipopt, refinement=first_mesh, verbose=False,
-                               expand=cfg.expand, warm_start=sol)
+                               expand=cfg.expand, warm_start=sol,
+                               defects=cfg.defect_form)
         return sol, carry_of(search, sol)
 
     for i, (t_on, t_off, shot) in enumerate(shots[:n]):
@@ -348,7 +350,7 @@ def solve_eq1(problem, *, starts: int | None = None, seed: int = 0, verbose: boo
     t_multi = time.perf_counter() - tic - setup
     if best is not None and (search is not problem or cfg.refinement.max_iterations > 0):
         final = ocp.solve(ipopt=cfg.ipopt, refinement=cfg.refinement, verbose=verbose,
-                          warm_start=best, expand=cfg.expand)
+                          warm_start=best, expand=cfg.expand, defects=cfg.defect_form)
     else:
         final = best if best is not None else sol
     final.eq1_multistart = _record(records, len(shots))

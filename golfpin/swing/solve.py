@@ -32,7 +32,7 @@ def solve_swing(problem, *, verbose: bool = True, warm_start=None, rate_factors=
     cfg = problem.config
     guess_time = time.perf_counter() - tic - setup
     sol = ocp.solve(ipopt=cfg.ipopt, refinement=cfg.refinement, verbose=verbose,
-                    warm_start=warm_start, expand=cfg.expand,
+                    warm_start=warm_start, expand=cfg.expand, defects=cfg.defect_form,
                     guess_is_solution=guess is not None,
                     objective_format=_carry)
     return sol, {"setup": setup, "guess": guess_time, "total": time.perf_counter() - tic}
