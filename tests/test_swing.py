@@ -280,7 +280,8 @@ def test_carry_of_the_launch_matches_the_flight_model(solved, problem):
     ("initial_angles", (0, -70, 0)), ("downswing_time", (0.5, 0.2)),
     ("restitution", 1.5), ("restitution", "x"), ("law", "magic"), ("max_sidespin", -1.0),
     ("activation_range", (-1.0, 1.0)), ("rtd_joints", ("tors",)),
-    ("implicit", "no"), ("defects", "implicit"), ("ipopt", {"max_iter": -5}), ("ipopt", {"tol": 0.0}),
+    ("implicit", "no"), ("defects", "implicit"), ("ipopt", {"max_iter": -5}),
+    ("ipopt", {"tol": 0.0}),
     ("ipopt", {"options": {"mu_strategy": "fast"}}), ("ipopt", {"maxiter": 5}),
     ("refinement", {"max_iterations": -1}), ("refinement", {"min_degree": 9}),
     ("refinement", {"tolerance": "tight"}), ("refinement", 3),
@@ -324,6 +325,17 @@ def test_defect_form_follows_the_dynamics_unless_given():
     given = SwingConfig.from_dict({"defects": "differential"})
     assert given.defect_form == "differential"
     assert SwingConfig.from_dict(given.to_dict()).defect_form == "differential"
+
+
+def test_the_default_activation_range_follows_the_generators_through_replace_and_dict():
+    two = SwingConfig().replace(generators="two-way")
+    assert two.activation_range == (-1.0, 1.0)
+    assert SwingConfig.from_dict({**SwingConfig().to_dict(), "generators": "two-way"}
+                                 ).activation_range == (-1.0, 1.0)
+    assert two.replace(generators="one-sided").activation_range == (0.0, 1.0)
+    mine = SwingConfig(activation_range=(0.0, 0.8))
+    assert mine.replace(generators="two-way").activation_range == (0.0, 0.8)
+    assert SwingConfig.from_dict(mine.to_dict()).activation_range == (0.0, 0.8)
 
 
 def test_initial_angle_outside_the_urdf_range_is_refused():

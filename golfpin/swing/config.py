@@ -246,7 +246,7 @@ class SwingConfig:
             raise SpecError("swing.joint_limits", self.joint_limits,
                             " or ".join(repr(g) for g in JOINT_LIMITS))
         if self.activation_range is None:
-            s(self, "activation_range", (-1.0, 1.0) if two_way else (0.0, 1.0))
+            s(self, "activation_range", _default_range(self.generators))
         s(self, "activation_range", check_pair(
             "swing.activation_range", self.activation_range, -1.0 if two_way else 0.0, 1.0,
             unit=f"of the bound ({self.generators} generators)"))
@@ -331,6 +331,8 @@ class SwingConfig:
     def to_dict(self) -> dict:
         """Plain data (JSON- and TOML-ready), the inverse of :meth:`from_dict`."""
         out = {f.name: getattr(self, f.name) for f in fields(self)}
+        if self.activation_range == _default_range(self.generators):
+            out["activation_range"] = None  # the default, so that it follows the generators
         out["refinement"] = dataclasses.asdict(self.refinement)
         ip = {f.name: getattr(self.ipopt, f.name) for f in fields(self.ipopt)}
         ip["options"] = dict(ip["options"] or {})
@@ -345,7 +347,15 @@ class SwingConfig:
         for name in ("refinement", "ipopt"):
             if isinstance(changes.get(name), dict):
                 changes[name] = _updated(f"swing.{name}", getattr(self, name), changes[name])
+        if ("generators" in changes and "activation_range" not in changes
+                and self.activation_range == _default_range(self.generators)):
+            changes["activation_range"] = None  # the new generators' default
         return dataclasses.replace(self, **changes)
+
+
+def _default_range(generators: str) -> tuple[float, float]:
+    """The default activation range of ``generators`` (:class:`SwingConfig`)."""
+    return (-1.0, 1.0) if generators == "two-way" else (0.0, 1.0)
 
 
 def _updated(table: str, default, data):
