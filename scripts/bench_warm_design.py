@@ -1,7 +1,7 @@
 """Benchmark a neighbouring design started from the default optimum (a sweep's or a
 fit's next design) against the same design from the heuristic guess.
 
-    python scripts/bench_warm_design.py [--cache DIR] [--out FILE]
+    python scripts/bench_warm_design.py [--cache DIR] [--out FILE] [--set FIELD=VALUE]
 
 Solves the default problem and saves its result, then each neighbour (a 1.80 m
 golfer; a 0.21 kg head) twice: from the heuristic guess, and from the saved default
@@ -18,6 +18,7 @@ import argparse
 import json
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 
 from golfpin.anthropometry import GolferSpec
@@ -33,9 +34,9 @@ from golfpin.urdf import build_urdf
 NEIGHBOURS = (("height 1.80 m", {"height": 1.80}, {}), ("head 0.21 kg", {}, {"head_mass": 0.21}))
 
 
-def problem(golfer: dict, club: dict) -> SwingProblem:
+def problem(golfer: dict, club: dict, config: SwingConfig | None = None) -> SwingProblem:
     text = build_urdf(GolferSpec.from_dict(golfer), ClubSpec.from_dict(club))
-    return SwingProblem(load_model(text=text), SwingConfig())
+    return SwingProblem(load_model(text=text), config or SwingConfig())
 
 
 def run(p: SwingProblem, compiler: Compiler, saved: Path | None = None) -> tuple:
@@ -60,12 +61,19 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cache", type=Path, help="compiled cache (default: a fresh one)")
     ap.add_argument("--out", type=Path, default=Path("bench-results/warm_design.json"))
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                    help="a SwingConfig field for every design (TOML value syntax, "
+                    "repeatable)")
     args = ap.parse_args()
+    try:
+        config = SwingConfig.from_dict(tomllib.loads("\n".join(args.set)))
+    except (tomllib.TOMLDecodeError, ValueError) as exc:
+        ap.error(f"--set: {exc}")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         compiler = Compiler(cache_dir=args.cache or Path(tmp))
         # twice, so that the default's row is a warm-cache solve like the others'
-        default = problem({}, {})
+        default = problem({}, {}, config)
         run(default, compiler)
         base, row = run(default, compiler)
         saved = Path(tmp) / "default"
@@ -74,7 +82,7 @@ def main() -> None:
         print(f"default: {row['iterations']} iterations {row['per_mesh']}, "
               f"{row['wall_s']:.1f} s wall, carry {row['carry_m']:.9f} m", flush=True)
         for label, golfer, club in NEIGHBOURS:
-            p = problem(golfer, club)
+            p = problem(golfer, club, config)
             run(p, compiler)  # compile (or load) this design's functions outside the timing
             for start, source in (("heuristic guess", None), ("saved default result", saved)):
                 _, row = run(p, compiler, source)
