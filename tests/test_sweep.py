@@ -264,8 +264,10 @@ def test_ctrl_c_stops_the_sweep_with_the_table_written(tmp_path, client):
         if line.startswith("[1/3]"):
             threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT)).start()
 
+    before = signal.getsignal(signal.SIGINT)
     run = run_sweep(sweep, tmp_path, client, log=log, task=_slow_after_design_0)
     assert run.interrupted and run.ran == 1
+    assert signal.getsignal(signal.SIGINT) is before  # the driver's flag handler is gone
     rows = read_summary(tmp_path / "summary.csv")
     assert [r["status"] for r in rows] == ["ok", "interrupted", "interrupted"]
     assert not (tmp_path / "figures").exists()

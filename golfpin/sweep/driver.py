@@ -14,6 +14,10 @@ as failed at once on a local cluster (its scheduler allows no retry of a task wh
 worker died; ``--retry-failed`` on the next run tries again). Finished designs
 rewrite the summary table (at most every :data:`TABLE_INTERVAL` s, and always at the
 end and on Ctrl-C), so the table is close to current whenever the driver stops.
+Ctrl-C (SIGINT, and the CLI's SIGTERM) only sets a flag while designs are in flight;
+the driver polls its futures and stops at its next check (within
+:data:`POLL_INTERVAL` s), so the interrupt never lands inside Dask's client code
+(where it was once lost: a sweep that went on after Ctrl-C).
 
 Designs start from the swing's heuristic guess, or all from one saved result
 (``guess``, ``golfpin sweep --guess DIR``), never from a finished neighbour's
@@ -28,6 +32,8 @@ import contextlib
 import json
 import logging
 import os
+import signal
+import threading
 import time
 import uuid
 from collections import deque
@@ -41,6 +47,8 @@ from golfpin.sweep.worker import DesignTask, solve_design
 
 #: Least time between two rewrites of the summary table while designs finish (s).
 TABLE_INTERVAL = 2.0
+#: Seconds between the driver's checks of its designs in flight (and of Ctrl-C).
+POLL_INTERVAL = 0.05
 #: Environment of every local worker process.
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 
@@ -206,8 +214,9 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
     try:
         write_table()
         if todo:
-            _loop(client, todo, running, outcomes, out, run, log, task, start, write_table,
-                  guess)
+            with _sigint_flag() as stop:
+                _loop(client, todo, running, outcomes, out, run, log, task, start,
+                      write_table, guess, stop)
     except KeyboardInterrupt:
         run.interrupted = True
         for d in running.values():
@@ -232,13 +241,26 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
     return run
 
 
-def _loop(client, todo, running, outcomes, out, run, log, task, start, write_table,
-          guess=None):
-    from distributed import as_completed
+@contextlib.contextmanager
+def _sigint_flag():
+    """A :class:`threading.Event` that SIGINT sets while the block runs (in the main
+    thread; elsewhere signals do not arrive and the event stays clear)."""
+    stop = threading.Event()
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, lambda signum, frame: stop.set())
+    try:
+        yield stop
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
 
+
+def _loop(client, todo, running, outcomes, out, run, log, task, start, write_table,
+          guess=None, stop=None):
+    stop = stop or threading.Event()
     queue = deque(todo)
     total = len(todo)
-    stream = as_completed()
 
     def fill():
         window = max(1, sum(client.nthreads().values()))
@@ -251,11 +273,22 @@ def _loop(client, todo, running, outcomes, out, run, log, task, start, write_tab
             fut = client.submit(task, t, key=f"golfpin-design-{d.index}-{d.key[:12]}-"
                                              f"{uuid.uuid4().hex[:12]}")
             running[fut] = d
-            stream.add(fut)
+
+    def finished():
+        """The next finished future, in submission order; raises KeyboardInterrupt
+        once Ctrl-C set ``stop``."""
+        while True:
+            if stop.is_set():
+                raise KeyboardInterrupt
+            for fut in running:
+                if fut.done():
+                    return fut
+            time.sleep(POLL_INTERVAL)
 
     fill()
     write_table()  # the designs in flight show as running
-    for fut in stream:
+    while running:
+        fut = finished()
         d = running[fut]
         try:
             outcome = fut.result()
