@@ -68,6 +68,7 @@ def run(problem: SwingProblem, args, cache: Path) -> dict:
                 compiler=Compiler(enabled=not args.no_compile, cache_dir=cache),
                 warm_multipliers=not args.no_warm_multipliers,
                 assembled_hessian=not args.no_assembled_hessian,
+                assembled_jacobian=not args.no_assembled_jacobian,
                 defects=args.defects or cfg.defect_form)
     total, cpu = time.perf_counter() - tic, time.process_time() - cpu
     fl = sol["flight"]
@@ -173,6 +174,8 @@ def main() -> None:
     ap.add_argument("--no-warm-multipliers", action="store_true")
     ap.add_argument("--no-assembled-hessian", action="store_true",
                     help="CasADi's Hessian of the whole NLP instead of the assembled one")
+    ap.add_argument("--no-assembled-jacobian", action="store_true",
+                    help="CasADi's Jacobian of the constraints instead of the assembled one")
     ap.add_argument("--defects", choices=("differential", "integral"),
                     help="the defect constraints' form (default the swing's: "
                     "SwingConfig.defect_form)")

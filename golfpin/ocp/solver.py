@@ -19,6 +19,7 @@ from golfpin.ocp.compiled import Compiler, compile_function
 from golfpin.ocp.guess import initial_guess, multiplier_guess
 from golfpin.ocp.hessian import point_hessian
 from golfpin.ocp.ipopt import Ipopt, Progress, printer
+from golfpin.ocp.jacobian import point_jacobian
 from golfpin.ocp.mesh import MeshIteration, Refinement, estimate_errors, refine
 from golfpin.ocp.problem import Problem
 from golfpin.ocp.solution import Solution
@@ -55,14 +56,16 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify,
 
 
 def _compile_hessians(tr: Transcription, compilation: dict, functions: dict, compiler,
-                      notify) -> dict:
-    """Per phase the compiled per-point Hessian of the Lagrangian (mesh-independent).
+                      notify, jacobians: dict | None = None) -> dict:
+    """Per phase the compiled per-point Hessian of the Lagrangian (mesh-independent),
+    and into ``jacobians`` (if given) the compiled per-point constraint Jacobian.
 
     A phase whose point function was compiled without its second derivatives and
     whose Hessian cannot be compiled gets its point function compiled again with
     them (``functions`` is updated), so that CasADi can differentiate it."""
     settings = _settings(compiler)
     out = {}
+    jacobians = {} if jacobians is None else jacobians
     for name, block in tr.point_blocks.items():
         c = compilation[name]
         if c["status"] == "uncompiled":
@@ -70,6 +73,11 @@ def _compile_hessians(tr: Transcription, compilation: dict, functions: dict, com
         h = compile_function(point_hessian(block, c["source"]), settings, derivatives=False,
                              notify=notify)
         c["seconds"] += h.seconds
+        j = compile_function(point_jacobian(block, c["source"]), settings, derivatives=False,
+                             notify=notify)
+        c["seconds"] += j.seconds
+        if j.status != "uncompiled":
+            jacobians[name] = j.function
         if h.status != "uncompiled":
             out[name] = h.function
         elif not c["second_order"]:
@@ -95,7 +103,7 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
           compiler: Compiler | bool | None = None, warm_multipliers: bool = True,
           objective_format: Callable[[float], str] | None = None,
           assembled_hessian: bool = True, guess_is_solution: bool = False,
-          defects: str = "differential") -> Solution:
+          defects: str = "differential", assembled_jacobian: bool = True) -> Solution:
     """Solve ``problem`` with LGR collocation, Ipopt and ph mesh refinement.
 
     Parameters
@@ -144,6 +152,10 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
         interior (measured on the swing's first mesh: 179 iterations from its own
         optimum against 120 from the heuristic guess).
 
+    assembled_jacobian : bool
+        With the assembled Hessian, the constraint Jacobian assembled from compiled
+        per-point Jacobians too (:mod:`golfpin.ocp.jacobian`), default True; False
+        lets CasADi differentiate the constraints.
     defects : str
         The form of the defect constraints, ``"differential"`` (default) or
         ``"integral"`` (:mod:`golfpin.ocp.transcription`): the same optimum on every
@@ -169,7 +181,7 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
     functions, estimators, compilation = _compile(
         problem, compiler, print if verbose else None, second_order=not assembled)
     meshes = {ph.name: ph.method.mesh() for ph in problem.phases}
-    hessians = None
+    hessians, jacobians = None, {}
     if assembled and any(c["status"] != "uncompiled" for c in compilation.values()):
         # the per-point Hessians need only the phases' point data (scaling, not the
         # mesh): read them from a transcription that builds no Hessian
@@ -177,7 +189,7 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
                               casadi_options=casadi_options, assembled_hessian=False,
                               defects=defects)
         hessians = _compile_hessians(probe, compilation, functions, compiler,
-                                     print if verbose else None)
+                                     print if verbose else None, jacobians)
     if verbose:
         for name, c in compilation.items():
             if c["status"] != "uncompiled":
@@ -197,7 +209,9 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
             tic, cpu = _time.perf_counter(), _time.process_time()
             tr = Transcription(problem, meshes, expand=expand, ipopt=ipopt, functions=functions,
                                casadi_options=casadi_options, point_hessians=hessians,
-                               assembled_hessian=assembled_hessian, defects=defects)
+                               assembled_hessian=assembled_hessian, defects=defects,
+                               assembled_jacobian=assembled_jacobian,
+                               point_jacobians=jacobians)
             guess = {ph.name: initial_guess(ph, meshes[ph.name], warm.get(ph.name))
                      for ph in problem.phases}
             lam = None

@@ -42,6 +42,7 @@ import scipy.sparse as sps
 from golfpin.ocp import lgr
 from golfpin.ocp.hessian import PointBlock, lagrangian_hessian
 from golfpin.ocp.ipopt import Ipopt, IterationRecorder, Progress, limit_threads
+from golfpin.ocp.jacobian import constraint_jacobian
 from golfpin.ocp.mesh import Mesh
 from golfpin.ocp.problem import (
     Endpoints,
@@ -235,6 +236,11 @@ class Transcription:
     defects : str
         ``"differential"`` (default) or ``"integral"``: the form of the defect
         constraints (module docstring).
+    assembled_jacobian : bool
+        With the assembled Hessian, give Ipopt the constraint Jacobian assembled from
+        per-point Jacobians as well (:mod:`golfpin.ocp.jacobian`; default True).
+    point_jacobians : dict, optional
+        Per phase a (compiled) :func:`~golfpin.ocp.jacobian.point_jacobian`.
 
     Attributes
     ----------
@@ -253,7 +259,8 @@ class Transcription:
                  ipopt: Ipopt | None = None, functions=None,
                  casadi_options: Mapping[str, Any] | None = None,
                  assembled_hessian: bool = True, point_hessians=None,
-                 defects: str = "differential"):
+                 defects: str = "differential", assembled_jacobian: bool = True,
+                 point_jacobians=None):
         if defects not in DEFECT_FORMS:
             raise ProblemError(f"defects = {defects!r} must be one of {DEFECT_FORMS}")
         self.defects = defects
@@ -296,6 +303,7 @@ class Transcription:
         g, lbg, ubg, self.blocks = [], [], [], {}
         ends: dict[str, PhaseEnd] = {}
         integrals, point_blocks, event_rows = [], [], []
+        linear: dict[str, ca.MX] = {}  # block -> its linear part (assembled Jacobian)
         objective = 0
 
         def add(name, expr, lo, hi, cs):
@@ -326,8 +334,10 @@ class Transcription:
             else:
                 D, alpha = self._differentiation(mesh)
                 rate = ca.mtimes(F, ca.diag(alpha))
-            defect = ca.mtimes(ca.diag(ca.DM(1.0 / sx)), ca.mtimes(X, D) - (tf - t0) * rate)
+            lin = ca.mtimes(ca.diag(ca.DM(1.0 / sx)), ca.mtimes(X, D))
+            defect = lin - (tf - t0) * ca.mtimes(ca.diag(ca.DM(1.0 / sx)), rate)
             add(f"{ph.name}.defects", defect, np.zeros(s.nx * n), np.zeros(s.nx * n), 1.0)
+            linear[next(reversed(self.blocks))] = ca.vec(lin)
             row, path_rows = 0, []
             for c in paths:
                 m = c.lower.size
@@ -340,6 +350,7 @@ class Transcription:
                 add(f"{ph.name}.duration", tf - t0, ph.duration[0], ph.duration[1],
                     _constraint_scale(np.array([ph.duration[0]]), np.array([ph.duration[1]]),
                                       None))
+                linear[next(reversed(self.blocks))] = g[-1]
             quad = (tf - t0) * ca.mtimes(Q, ca.DM(mesh.quadrature_weights()))
             ni = len(ph.integrals)
             last = mesh.degrees[-1]
@@ -374,7 +385,7 @@ class Transcription:
         self.nlp = {"x": z, "f": objective / problem.objective_scale, "g": ca.vertcat(*g)}
         self.point_blocks = {ph.name: b for ph, b in zip(problem.phases, point_blocks,
                                                          strict=True)}
-        self.hessian = None
+        self.hessian = self.jacobian = None
         if assembled_hessian and not expand and not any(ph.integrals for ph in problem.phases):
             lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", self.lbg.size)
             ends_l = lam_f * mayer / problem.objective_scale if problem.mayer is not None else 0
@@ -383,6 +394,14 @@ class Transcription:
             hs = [(point_hessians or {}).get(ph.name) for ph in problem.phases]
             self.hessian = lagrangian_hessian(z, point_blocks, ends_l, lam_f, lam_g,
                                               problem.objective_scale, hs)
+            if assembled_jacobian:
+                lin = ca.vertcat(*[linear.get(name, ca.MX.zeros(r.stop - r.start))
+                                   for name, r in self.blocks.items()])
+                js = [(point_jacobians or {}).get(ph.name) for ph in problem.phases]
+                jac = constraint_jacobian(z, self.lbg.size, point_blocks, js, lin, event_rows)
+                self.jacobian = ca.Function("nlp_jac_g", [z, ca.MX.sym("p", 0)],
+                                            [self.nlp["g"], jac], ["x", "p"],
+                                            ["g", "jac_g_x"])
         self.expand = expand
         self.casadi_options = dict(casadi_options or {})
         self.ipopt = ipopt or Ipopt()
@@ -503,6 +522,7 @@ class Transcription:
         opts = {"iteration_callback": rec, "print_time": False, "expand": self.expand,
                 "error_on_fail": False,
                 **({"hess_lag": self.hessian} if self.hessian is not None else {}),
+                **({"jac_g": self.jacobian} if self.jacobian is not None else {}),
                 **self.casadi_options,
                 **self.ipopt.to_casadi(warm, multipliers is not None, close, refined)}
         z0 = np.clip(self.to_z(w0), self.lbz, self.ubz)

@@ -131,8 +131,9 @@ def test_refinement_with_compiled_functions_meets_tolerance(tmp_path):
                                    compiler=_cc(tmp_path))
     assert sol.mesh_converged and len(sol.mesh_history) > 1
     assert sol.objective == pytest.approx(P.KNOWN["hypersensitive"][0], rel=1e-5)
-    # one library for the point function, one for its per-point Hessian, for all meshes
-    assert len(list(tmp_path.glob("*.so"))) == 2
+    # one library each for the point function, its per-point Hessian and its per-point
+    # Jacobian, for all meshes
+    assert len(list(tmp_path.glob("*.so"))) == 3
 
 
 @needs_cc
@@ -201,6 +202,28 @@ def test_assembled_hessian_equals_casadis(name):
     a = np.asarray(ca.densify(ref(z, [], 0.7, lam)))
     b = np.asarray(ca.densify(tr.hessian(z, [], 0.7, lam)))
     np.testing.assert_allclose(b, a, rtol=0, atol=1e-12 * max(1.0, np.max(np.abs(a))))
+
+
+@pytest.mark.parametrize("defects", ["differential", "integral"])
+@pytest.mark.parametrize("name", sorted(P.BUILDERS))
+def test_assembled_jacobian_equals_casadis(name, defects):
+    """The constraint Jacobian assembled from per-point Jacobians, the linear rows'
+    constant part and the events' Jacobian equals CasADi's AD of ``g`` (random point)."""
+    from golfpin.ocp import Transcription
+
+    prob = P.BUILDERS[name]()
+    tr = Transcription(prob, {ph.name: ph.method.mesh() for ph in prob.phases},
+                       defects=defects)
+    if tr.jacobian is None:
+        pytest.skip("named integrals: CasADi's derivatives are used")
+    ref = ca.Function("reference", [tr.nlp["x"]], [ca.jacobian(tr.nlp["g"], tr.nlp["x"])])
+    z = np.random.default_rng(0).uniform(0.1, 0.4, tr.layout.size)
+    a = np.asarray(ca.densify(ref(z)))
+    g, jac = tr.jacobian(z, [])
+    b = np.asarray(ca.densify(jac))
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-13 * max(1.0, np.max(np.abs(a))))
+    ref_g = ca.Function("g", [tr.nlp["x"]], [tr.nlp["g"]])(z)
+    np.testing.assert_array_equal(np.asarray(g), np.asarray(ref_g))
 
 
 @needs_cc
