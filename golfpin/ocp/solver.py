@@ -58,14 +58,14 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify,
 def _compile_hessians(tr: Transcription, compilation: dict, functions: dict, compiler,
                       notify, jacobians: dict | None = None) -> dict:
     """Per phase the compiled per-point Hessian of the Lagrangian (mesh-independent),
-    and into ``jacobians`` (if given) the compiled per-point constraint Jacobian.
+    and into ``jacobians`` (if given) the compiled per-point constraint Jacobian (its
+    SX form where it cannot be compiled).
 
     A phase whose point function was compiled without its second derivatives and
     whose Hessian cannot be compiled gets its point function compiled again with
     them (``functions`` is updated), so that CasADi can differentiate it."""
     settings = _settings(compiler)
     out = {}
-    jacobians = {} if jacobians is None else jacobians
     for name, block in tr.point_blocks.items():
         c = compilation[name]
         if c["status"] == "uncompiled":
@@ -73,11 +73,11 @@ def _compile_hessians(tr: Transcription, compilation: dict, functions: dict, com
         h = compile_function(point_hessian(block, c["source"]), settings, derivatives=False,
                              notify=notify)
         c["seconds"] += h.seconds
-        j = compile_function(point_jacobian(block, c["source"]), settings, derivatives=False,
-                             notify=notify)
-        c["seconds"] += j.seconds
-        if j.status != "uncompiled":
-            jacobians[name] = j.function
+        if jacobians is not None:  # the assembled Jacobian will be used
+            j = compile_function(point_jacobian(block, c["source"]), settings,
+                                 derivatives=False, notify=notify)
+            c["seconds"] += j.seconds
+            jacobians[name] = j.function  # compiled, or its SX source if that failed
         if h.status != "uncompiled":
             out[name] = h.function
         elif not c["second_order"]:
@@ -189,7 +189,8 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
                               casadi_options=casadi_options, assembled_hessian=False,
                               defects=defects)
         hessians = _compile_hessians(probe, compilation, functions, compiler,
-                                     print if verbose else None, jacobians)
+                                     print if verbose else None,
+                                     jacobians if assembled_jacobian else None)
     if verbose:
         for name, c in compilation.items():
             if c["status"] != "uncompiled":

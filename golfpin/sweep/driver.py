@@ -14,10 +14,10 @@ as failed at once on a local cluster (its scheduler allows no retry of a task wh
 worker died; ``--retry-failed`` on the next run tries again). Finished designs
 rewrite the summary table (at most every :data:`TABLE_INTERVAL` s, and always at the
 end and on Ctrl-C), so the table is close to current whenever the driver stops.
-Ctrl-C (SIGINT, and the CLI's SIGTERM) only sets a flag while designs are in flight;
-the driver polls its futures and stops at its next check (within
-:data:`POLL_INTERVAL` s), so the interrupt never lands inside Dask's client code
-(where it was once lost: a sweep that went on after Ctrl-C).
+Ctrl-C (SIGINT) and SIGTERM only set a flag while designs are in flight; the driver
+polls its futures and stops at its next check (within :data:`POLL_INTERVAL` s), so the
+interrupt never lands inside Dask's client code (where it was once lost: a sweep that
+went on after Ctrl-C).
 
 Designs start from the swing's heuristic guess, or all from one saved result
 (``guess``, ``golfpin sweep --guess DIR``), never from a finished neighbour's
@@ -243,17 +243,23 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
 
 @contextlib.contextmanager
 def _sigint_flag():
-    """A :class:`threading.Event` that SIGINT sets while the block runs (in the main
-    thread; elsewhere signals do not arrive and the event stays clear)."""
+    """A :class:`threading.Event` that SIGINT and SIGTERM set while the block runs (in
+    the main thread; elsewhere signals do not arrive and the event stays clear). A
+    signal the process ignores (``SIG_IGN``, e.g. SIGINT of a background job) stays
+    ignored."""
     stop = threading.Event()
-    previous = None
+    installed = {}
     if threading.current_thread() is threading.main_thread():
-        previous = signal.signal(signal.SIGINT, lambda signum, frame: stop.set())
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            previous = signal.getsignal(sig)
+            if previous is not signal.SIG_IGN:
+                signal.signal(sig, lambda signum, frame: stop.set())
+                installed[sig] = previous
     try:
         yield stop
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGINT, previous)
+        for sig, previous in installed.items():
+            signal.signal(sig, previous if previous is not None else signal.SIG_DFL)
 
 
 def _loop(client, todo, running, outcomes, out, run, log, task, start, write_table,
@@ -275,14 +281,14 @@ def _loop(client, todo, running, outcomes, out, run, log, task, start, write_tab
             running[fut] = d
 
     def finished():
-        """The next finished future, in submission order; raises KeyboardInterrupt
-        once Ctrl-C set ``stop``."""
+        """The first finished future (scanning in submission order); once Ctrl-C set
+        ``stop`` and no finished one is left, raises KeyboardInterrupt."""
         while True:
-            if stop.is_set():
-                raise KeyboardInterrupt
             for fut in running:
                 if fut.done():
                     return fut
+            if stop.is_set():
+                raise KeyboardInterrupt
             time.sleep(POLL_INTERVAL)
 
     fill()
@@ -300,7 +306,10 @@ def _loop(client, todo, running, outcomes, out, run, log, task, start, write_tab
         run.ran += 1
         write_table(force=False)
         log(_progress_line(d, outcomes[d.index], run, outcomes, total, start))
-        fill()
+        if not stop.is_set():  # after Ctrl-C start nothing new; record what finished
+            fill()
+    if stop.is_set():  # Ctrl-C while the last designs were recorded
+        raise KeyboardInterrupt
 
 
 def _lost(exc: BaseException) -> str:

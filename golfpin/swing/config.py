@@ -166,10 +166,12 @@ class SwingConfig:
         differential for the explicit ones, by measurement on the default problem
         (seventh session, ``scripts/bench_swing.py --defects``; README, Speed): with
         the implicit dynamics the defects are linear and MUMPS factorises the integral
-        form's KKT systems in about 0.73x the time (the whole optimisation 25.2 against
-        30.5 s, the same meshes and carry to 1e-9); with the ABA in the defects the
-        integral rows couple every point of an interval nonlinearly and cost more
-        (37.0 against 27.5 s). :attr:`defect_form` is the resolved value.
+        form's KKT systems in about 0.72x the time (the whole optimisation 24.8 against
+        30.6 s, the same meshes, carry equal to 1.5e-15; a 1.80 m golfer and the first
+        problem gain alike, a 0.21 kg head took another refinement path and lost); with
+        the ABA in the defects the integral rows couple every point of an interval
+        nonlinearly and cost more (37.0 against 27.5 s). :attr:`defect_form` is the
+        resolved value.
     expand : bool
         Expand the NLP to SX, or keep it MX (default; the MX NLP builds much faster
         and, with the compiled point functions, solves faster: the explicit form
@@ -329,7 +331,9 @@ class SwingConfig:
         return cls.from_dict(load_toml(path).get("swing", {}))
 
     def to_dict(self) -> dict:
-        """Plain data (JSON- and TOML-ready), the inverse of :meth:`from_dict`."""
+        """Plain data (JSON-ready), the inverse of :meth:`from_dict`. A None stands for
+        a default that follows other fields (``defects``; ``activation_range`` when it
+        is the generators' default); TOML has no null, so leave those out there."""
         out = {f.name: getattr(self, f.name) for f in fields(self)}
         if self.activation_range == _default_range(self.generators):
             out["activation_range"] = None  # the default, so that it follows the generators
@@ -343,7 +347,10 @@ class SwingConfig:
 
     def replace(self, **changes) -> SwingConfig:
         """A copy with ``changes``; ``refinement`` and ``ipopt`` may be dicts of the
-        fields to change (``cfg.replace(refinement={"max_iterations": 0})``)."""
+        fields to change (``cfg.replace(refinement={"max_iterations": 0})``). A new
+        ``generators`` without an ``activation_range`` takes the new generators'
+        default range if the current one is the old generators' default (an explicit
+        range equal to that default is treated as the default)."""
         for name in ("refinement", "ipopt"):
             if isinstance(changes.get(name), dict):
                 changes[name] = _updated(f"swing.{name}", getattr(self, name), changes[name])
