@@ -72,7 +72,9 @@ def run(problem: SwingProblem, args, cache: Path) -> dict:
                 defects=args.defects or cfg.defect_form)
     total, cpu = time.perf_counter() - tic, time.process_time() - cpu
     fl = sol["flight"]
-    compile_s = sum(c["seconds"] for c in sol.compilation.values())
+    # the compile jobs run in parallel: their summed seconds can exceed the wall time,
+    # which is what the solve spent before its first mesh
+    compile_jobs_s = sum(c["seconds"] for c in sol.compilation.values())
     mesh = [{"iteration": m.iteration, "points": m.points, "max_error": m.max_error,
              "nlp_iterations": m.nlp_iterations, "status": m.status, "wall_s": m.time,
              "cpu_s": m.cpu_time,
@@ -80,7 +82,9 @@ def run(problem: SwingProblem, args, cache: Path) -> dict:
              "linear_algebra_s": m.linear_algebra_time,
              "other_s": m.time - m.build_time - m.function_time - m.linear_algebra_time}
             for m in sol.mesh_history]
+    compile_s = max(0.0, total - setup - sum(m["wall_s"] for m in mesh))
     return {"total_s": total, "cpu_s": cpu, "setup_and_guess_s": setup, "compile_s": compile_s,
+            "compile_jobs_s": compile_jobs_s,
             "compilation": sol.compilation, "success": sol.success,
             "mesh_converged": sol.mesh_converged, "max_error": sol.max_error,
             "ipopt_iterations": sol.iterations, "objective": sol.objective,
@@ -94,7 +98,7 @@ def per_call(problem: SwingProblem, cache: Path, repeat: int = 20) -> list[dict]
     import casadi as ca
     import numpy as np
 
-    from golfpin.ocp.solver import _compile, _compile_hessians
+    from golfpin.ocp.solver import _compile
     from golfpin.ocp.transcription import Transcription
 
     ocp = problem.build()
@@ -103,9 +107,7 @@ def per_call(problem: SwingProblem, cache: Path, repeat: int = 20) -> list[dict]
     for compiled in (True, False):
         # with second derivatives, so that CasADi's own Hessian can be built as well
         compiler = Compiler(enabled=compiled, cache_dir=cache)
-        functions, _, comp = _compile(ocp, compiler, None)
-        tr = Transcription(ocp, meshes, functions=functions, assembled_hessian=False)
-        hess = _compile_hessians(tr, comp, functions, compiler, None)
+        functions, _, _, hess, _ = _compile(ocp, compiler, None, hessians=True)
         for assembled in (True, False):
             t = time.process_time()
             tr = Transcription(ocp, meshes, functions=functions, point_hessians=hess,
@@ -159,7 +161,8 @@ def show(label: str, r: dict) -> None:
            ("wall_s", "build_s", "functions_s", "linear_algebra_s", "other_s")}
     print(f"total {r['total_s']:.2f} s wall, {r['cpu_s']:.2f} s CPU (setup+guess "
           f"{r['setup_and_guess_s']:.2f}, compile/load "
-          f"{r['compile_s']:.2f}, meshes {tot['wall_s']:.2f}: build {tot['build_s']:.2f}, "
+          f"{r['compile_s']:.2f} (jobs {r['compile_jobs_s']:.2f}), meshes {tot['wall_s']:.2f}: "
+          f"build {tot['build_s']:.2f}, "
           f"functions {tot['functions_s']:.2f}, linear algebra {tot['linear_algebra_s']:.2f}, "
           f"other {tot['other_s']:.2f}); first mesh {r['first_mesh_s']:.2f} s; "
           f"{r['ipopt_iterations']} Ipopt iterations; carry {r['carry_m']:.9f} m; "

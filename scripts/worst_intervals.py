@@ -52,7 +52,7 @@ def main() -> None:
     problem = SwingProblem(load_model(), cfg)
     sol, _ = solve_swing(problem, verbose=False)
     ps = sol.phases["swing"]
-    _, estimators, _ = _compile(problem.build(), None, None)
+    _, estimators, *_ = _compile(problem.build(), None, None)
     errors = np.array(sol.mesh_history[-1].errors["swing"])
     rows = []
     print(f"{sol.message}; downswing {ps.tf:.4f} s, {ps.mesh.points} points")

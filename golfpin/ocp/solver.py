@@ -9,8 +9,10 @@ the error and refines (:mod:`golfpin.ocp.mesh`).
 
 from __future__ import annotations
 
+import os
 import time as _time
 from collections.abc import Callable, Mapping
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -32,61 +34,82 @@ def _settings(compiler: Compiler | bool | None) -> Compiler:
     return compiler if isinstance(compiler, Compiler) else Compiler(enabled=compiler is not False)
 
 
-def _compile(problem: Problem, compiler: Compiler | bool | None, notify,
-             second_order: bool = True):
-    """Point functions and error-estimate functions per phase, compiled where possible
-    (without the second derivatives unless ``second_order``)."""
+def _compile_jobs(jobs: list, settings: Compiler, notify) -> list:
+    """``compile_function(fun, settings, **kwargs)`` for every ``(fun, kwargs)`` of
+    ``jobs``, as many at once as the machine has cores (each runs its own compiler
+    process), in order."""
+    workers = max(1, min(len(jobs), os.cpu_count() or 1))
+    if workers == 1:
+        return [compile_function(f, settings, notify=notify, **kw) for f, kw in jobs]
+    with ThreadPoolExecutor(workers) as pool:
+        return list(pool.map(lambda job: compile_function(job[0], settings, notify=notify,
+                                                          **job[1]), jobs))
+
+
+def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
+             second_order: bool = True, hessians: bool = False, jacobians: bool = False,
+             defects: str = "differential"):
+    """Per phase the point function and the mesh error estimate's function, and
+    (``hessians``, ``jacobians``) the per-point Hessian of the Lagrangian and the
+    per-point constraint Jacobian, compiled where possible, all at once (the
+    per-point functions depend on the phases' scaling, not on the mesh). The point
+    function's library leaves out its second derivatives unless ``second_order``.
+
+    Returns ``(functions, estimators, report, point_hessians, point_jacobians)``. A
+    phase whose point function was compiled without its second derivatives and whose
+    Hessian cannot be compiled gets its point function compiled again with them, so
+    that CasADi can differentiate it; a per-point Jacobian that cannot be compiled is
+    used in its SX form. ``report[phase]["seconds"]`` sums the phase's compile jobs
+    (they run in parallel, so the sum can exceed the wall time)."""
     settings = _settings(compiler)
-    functions, estimators, report = {}, {}, {}
+    sources = {ph.name: ph.point_function() for ph in problem.phases}
+    jobs: dict = {}
     for ph in problem.phases:
-        fun, paths = ph.point_function()
-        c = compile_function(fun, settings, second_order=second_order, notify=notify)
-        functions[ph.name] = (c.function, paths)
-        if ph.estimate_fun is None:
-            estimators[ph.name], e = c.function, None
-        else:
-            e = compile_function(ph.error_function(), settings, derivatives=False,
-                                 notify=notify)
-            estimators[ph.name] = e.function
-        report[ph.name] = {"status": c.status, "seconds": c.seconds
-                           + (e.seconds if e is not None else 0.0),
-                           "library": str(c.path) if c.path else None, "message": c.message,
-                           "source": fun, "second_order": second_order}
-    return functions, estimators, report
-
-
-def _compile_hessians(tr: Transcription, compilation: dict, functions: dict, compiler,
-                      notify, jacobians: dict | None = None) -> dict:
-    """Per phase the compiled per-point Hessian of the Lagrangian (mesh-independent),
-    and into ``jacobians`` (if given) the compiled per-point constraint Jacobian (its
-    SX form where it cannot be compiled).
-
-    A phase whose point function was compiled without its second derivatives and
-    whose Hessian cannot be compiled gets its point function compiled again with
-    them (``functions`` is updated), so that CasADi can differentiate it."""
-    settings = _settings(compiler)
-    out = {}
-    for name, block in tr.point_blocks.items():
-        c = compilation[name]
-        if c["status"] == "uncompiled":
+        jobs[ph.name, "point"] = (sources[ph.name][0], {"second_order": second_order})
+        if ph.estimate_fun is not None:
+            jobs[ph.name, "estimate"] = (ph.error_function(), {"derivatives": False})
+    if (hessians or jacobians) and settings.enabled:
+        # the per-point functions need only the phases' point data (scaling, not the
+        # mesh): read them from a transcription that builds no derivatives
+        probe = Transcription(problem, {ph.name: ph.method.mesh() for ph in problem.phases},
+                              functions=sources, assembled_hessian=False, defects=defects)
+        for name, block in probe.point_blocks.items():
+            if hessians:
+                jobs[name, "hessian"] = (point_hessian(block, sources[name][0]),
+                                         {"derivatives": False})
+            if jacobians:
+                jobs[name, "jacobian"] = (point_jacobian(block, sources[name][0]),
+                                          {"derivatives": False})
+    done = dict(zip(jobs, _compile_jobs(list(jobs.values()), settings, notify), strict=True))
+    functions, estimators, report, point_hessians, point_jacobians = {}, {}, {}, {}, {}
+    for ph in problem.phases:
+        name, (fun, paths) = ph.name, sources[ph.name]
+        c, e = done[name, "point"], done.get((name, "estimate"))
+        functions[name] = (c.function, paths)
+        estimators[name] = c.function if e is None else e.function
+        r = report[name] = {"status": c.status,
+                            "seconds": c.seconds + (e.seconds if e is not None else 0.0),
+                            "library": str(c.path) if c.path else None, "message": c.message,
+                            "source": fun, "second_order": second_order}
+        if c.status == "uncompiled":
+            continue  # the transcription builds the per-point functions on the SX one
+        j = done.get((name, "jacobian"))
+        if j is not None:
+            r["seconds"] += j.seconds
+            point_jacobians[name] = j.function  # compiled, or its SX source if that failed
+        h = done.get((name, "hessian"))
+        if h is None:
             continue
-        h = compile_function(point_hessian(block, c["source"]), settings, derivatives=False,
-                             notify=notify)
-        c["seconds"] += h.seconds
-        if jacobians is not None:  # the assembled Jacobian will be used
-            j = compile_function(point_jacobian(block, c["source"]), settings,
-                                 derivatives=False, notify=notify)
-            c["seconds"] += j.seconds
-            jacobians[name] = j.function  # compiled, or its SX source if that failed
+        r["seconds"] += h.seconds
         if h.status != "uncompiled":
-            out[name] = h.function
-        elif not c["second_order"]:
-            full = compile_function(c["source"], settings, notify=notify)
-            c.update(seconds=c["seconds"] + full.seconds, second_order=True,
+            point_hessians[name] = h.function
+        elif not second_order:
+            full = compile_function(fun, settings, notify=notify)
+            r.update(seconds=r["seconds"] + full.seconds, second_order=True,
                      status=full.status, message=full.message,
                      library=str(full.path) if full.path else None)
-            functions[name] = (full.function, functions[name][1])
-    return out
+            functions[name] = (full.function, paths)
+    return functions, estimators, report, point_hessians, point_jacobians
 
 
 def _grew(old: Transcription, new: Transcription) -> float:
@@ -178,19 +201,10 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
     # (the transcription's own condition), so they are compiled without them
     assembled = bool(assembled_hessian) and not expand and not any(
         ph.integrals for ph in problem.phases)
-    functions, estimators, compilation = _compile(
-        problem, compiler, print if verbose else None, second_order=not assembled)
+    functions, estimators, compilation, hessians, jacobians = _compile(
+        problem, compiler, print if verbose else None, second_order=not assembled,
+        hessians=assembled, jacobians=assembled and assembled_jacobian, defects=defects)
     meshes = {ph.name: ph.method.mesh() for ph in problem.phases}
-    hessians, jacobians = None, {}
-    if assembled and any(c["status"] != "uncompiled" for c in compilation.values()):
-        # the per-point Hessians need only the phases' point data (scaling, not the
-        # mesh): read them from a transcription that builds no Hessian
-        probe = Transcription(problem, meshes, expand=expand, ipopt=ipopt, functions=functions,
-                              casadi_options=casadi_options, assembled_hessian=False,
-                              defects=defects)
-        hessians = _compile_hessians(probe, compilation, functions, compiler,
-                                     print if verbose else None,
-                                     jacobians if assembled_jacobian else None)
     if verbose:
         for name, c in compilation.items():
             if c["status"] != "uncompiled":

@@ -227,6 +227,21 @@ def test_assembled_jacobian_equals_casadis(name, defects):
 
 
 @needs_cc
+def test_functions_compiled_at_once_come_back_in_order_and_compute_their_sources(tmp_path):
+    """The solver compiles a problem's functions in parallel (one compiler process per
+    core): each result is its own function's library, in the jobs' order."""
+    from golfpin.ocp.solver import _compile_jobs
+
+    x = ca.SX.sym("x", 2)
+    funs = [ca.Function(f"f{k}", [x], [ca.sin(k * x[0]) * x[1] + k]) for k in range(4)]
+    out = _compile_jobs([(f, {"derivatives": False}) for f in funs], _cc(tmp_path), None)
+    arg = np.array([0.3, -1.2])
+    for f, c in zip(funs, out, strict=True):
+        assert c.status == "compiled" and c.path.name.startswith(f.name() + "-")
+        assert float(c.function(arg)) == pytest.approx(float(f(arg)), rel=1e-14)
+
+
+@needs_cc
 def test_two_processes_compiling_at_once_leave_a_valid_library(tmp_path):
     code = ("import sys; sys.path.insert(0, '.'); from tests.ocp.test_compiled import _small, _cc;"
             "from golfpin.ocp.compiled import compile_function;"
