@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import signal
-import threading
 import time
 import tomllib
 
@@ -156,8 +155,9 @@ def _die_on_design_1(task):
 
 
 def _slow_after_design_0(task):
-    """Stand-in for the solve: design 0 reports at once, the others take 3 s."""
-    time.sleep(0.1 if task.index == 0 else 3.0)
+    """Stand-in for the solve: design 0 reports at once, the others take 10 s (longer
+    than a restarted worker takes to import this module for design 0)."""
+    time.sleep(0.1 if task.index == 0 else 10.0)
     return {"status": "ok", "reason": "", "files": {}, "wall_time": 0.01, "worker": "",
             "solver": {}, "metrics": {}}
 
@@ -256,20 +256,23 @@ def test_the_parquet_table_holds_the_csv_rows(tmp_path):
 
 def test_ctrl_c_stops_the_sweep_with_the_table_written(tmp_path, client):
     """The last test of the module: its cancelled stand-ins keep both workers asleep
-    for 3 s."""
+    for 10 s. Ctrl-C is sent from the progress line of design 0 (in the driver's
+    thread, so at a known point; a timer thread once let all three designs finish
+    first on a loaded machine): design 1 is running, and design 2, which would have
+    been submitted next, never starts."""
     sweep = sweep_from_dict({"sweep": {"club.head_mass": [0.19, 0.20, 0.21]}})
     client.wait_for_workers(2)  # the nanny restarts the worker design 1 killed
 
-    def log(line):  # Ctrl-C as soon as design 0 is in: designs 1 and 2 are running
+    def log(line):
         if line.startswith("[1/3]"):
-            threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT)).start()
+            os.kill(os.getpid(), signal.SIGINT)
 
     before = signal.getsignal(signal.SIGINT)
     run = run_sweep(sweep, tmp_path, client, log=log, task=_slow_after_design_0)
-    assert run.interrupted and run.ran == 1
+    assert run.interrupted and run.ran == 1, f"SIGINT handler before: {before!r}"
     assert signal.getsignal(signal.SIGINT) is before  # the driver's flag handler is gone
     rows = read_summary(tmp_path / "summary.csv")
-    assert [r["status"] for r in rows] == ["ok", "interrupted", "interrupted"]
+    assert [r["status"] for r in rows] == ["ok", "interrupted", "pending"]
     assert not (tmp_path / "figures").exists()
     todo, done = plan(sweep, tmp_path)  # the next run does what is left
     assert [d.index for d in todo] == [1, 2] and list(done) == [0]
