@@ -41,6 +41,7 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
+from bench_swing import _option  # the scripts directory is on sys.path
 
 from golfpin.model import load_model
 from golfpin.ocp import lgr
@@ -236,18 +237,6 @@ class StageNLP:
         z[self.src] = np.asarray(y).ravel()
         x = self.tr.layout.states(self.tr.to_w(z), "flight")[:, 0]
         return float(x[-1] - x[0])
-
-
-def _option(text: str) -> tuple[str, object]:
-    if "=" not in text:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected NAME=VALUE")
-    name, value = text.split("=", 1)
-    for kind in (int, float):
-        try:
-            return name, kind(value)
-        except ValueError:
-            pass
-    return name, value
 
 
 def run(st: StageNLP, solver: str, y0, opts: dict) -> dict:

@@ -185,14 +185,17 @@ def test_a_hessian_that_cannot_be_compiled_brings_the_second_derivatives_back(
     assert hasattr(ctypes.CDLL(c["library"]), f"jac_adj1_{stem}")
 
 
+@pytest.mark.parametrize("defects", ["differential", "integral"])
 @pytest.mark.parametrize("name", sorted(P.BUILDERS))
-def test_assembled_hessian_equals_casadis(name):
+def test_assembled_hessian_equals_casadis(name, defects):
     """The Lagrangian's Hessian assembled from per-point Hessians equals CasADi's AD
-    of the whole NLP (random point and multipliers)."""
+    of the whole NLP (random point and multipliers), for either defect form (the
+    integral form's defect multipliers reach the points through ``defect_map``)."""
     from golfpin.ocp import Transcription
 
     prob = P.BUILDERS[name]()
-    tr = Transcription(prob, {ph.name: ph.method.mesh() for ph in prob.phases})
+    tr = Transcription(prob, {ph.name: ph.method.mesh() for ph in prob.phases},
+                       defects=defects)
     if tr.hessian is None:
         pytest.skip("named integrals: CasADi's Hessian is used")
     ref = ca.nlpsol("s", "ipopt", tr.nlp, {"print_time": False}).get_function("nlp_hess_l")

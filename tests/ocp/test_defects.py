@@ -73,22 +73,6 @@ def test_the_last_integral_row_of_an_interval_is_the_lgr_quadrature():
         np.testing.assert_allclose(A[a + n - 1, a: a + n], lgr.lgr_weights(n), atol=1e-13)
 
 
-@pytest.mark.parametrize("name", sorted(P.BUILDERS))
-def test_assembled_hessian_of_the_integral_form_equals_casadis(name):
-    prob = P.BUILDERS[name]()
-    tr = Transcription(prob, {ph.name: ph.method.mesh() for ph in prob.phases},
-                       defects="integral")
-    if tr.hessian is None:
-        pytest.skip("named integrals: CasADi's Hessian is used")
-    ref = ca.nlpsol("s", "ipopt", tr.nlp, {"print_time": False}).get_function("nlp_hess_l")
-    rng = np.random.default_rng(0)
-    z = rng.uniform(0.1, 0.4, tr.layout.size)
-    lam = rng.normal(size=tr.lbg.size)
-    a = np.asarray(ca.densify(ref(z, [], 0.7, lam)))
-    b = np.asarray(ca.densify(tr.hessian(z, [], 0.7, lam)))
-    np.testing.assert_allclose(b, a, rtol=0, atol=1e-12 * max(1.0, np.max(np.abs(a))))
-
-
 @pytest.mark.parametrize("name", ["brachistochrone", "bryson_denham", "hypersensitive",
                                   "moon_lander"])
 def test_refinement_with_integral_defects_reaches_the_published_optimum(name):
