@@ -68,7 +68,7 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
         jobs[ph.name, "point"] = (sources[ph.name][0], {"second_order": second_order})
         if ph.estimate_fun is not None:
             jobs[ph.name, "estimate"] = (ph.error_function(), {"derivatives": False})
-    if (hessians or jacobians) and settings.enabled:
+    if (hessians or jacobians) and settings.enabled and settings.compiler() is not None:
         # the per-point functions need only the phases' point data (scaling, not the
         # mesh): read them from a transcription that builds no derivatives
         probe = Transcription(problem, {ph.name: ph.method.mesh() for ph in problem.phases},

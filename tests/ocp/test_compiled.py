@@ -112,15 +112,18 @@ def test_a_changed_function_gets_a_new_key(tmp_path):
     assert pa != pb
 
 
-def test_no_compiler_falls_back_with_a_notice(tmp_path):
+def test_no_compiler_falls_back_with_a_notice(tmp_path, capsys):
     messages = []
     c = compile_function(_small(), _cc(tmp_path, command="no-such-cc-golfpin"),
                          notify=messages.append)
     assert c.status == "uncompiled" and c.function.name() == "tiny_point"
     assert len(messages) == 1 and "no C compiler" in messages[0]
-    sol = P.brachistochrone().solve(refinement=False, verbose=False,
+    capsys.readouterr()
+    sol = P.brachistochrone().solve(refinement=False, verbose=True,
                                     compiler=_cc(tmp_path, command="no-cc-x"))
     assert sol.success and sol.compilation["brachistochrone"]["status"] == "uncompiled"
+    # one notice for the one point function, none for per-point Hessians or Jacobians
+    assert capsys.readouterr().out.count("no C compiler") == 1
 
 
 @needs_cc
