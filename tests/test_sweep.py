@@ -254,6 +254,22 @@ def test_the_parquet_table_holds_the_csv_rows(tmp_path):
     assert [r["swing.initial_angles"] for r in table] == ["[0, -70, 0, -35]",
                                                            "[0, -65, 0, -35]"]
 
+def test_an_ignored_sigint_stays_ignored_through_the_sweep(tmp_path, client):
+    """A sweep started as a background job (SIGINT ignored by the shell) must not
+    start answering Ctrl-C, nor leave its flag handler behind."""
+    sweep = sweep_from_dict({"sweep": {"club.head_mass": [0.19]}})
+    seen = []
+    outer = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        run = run_sweep(sweep, tmp_path, client, figures=False, task=_slow_after_design_0,
+                        log=lambda line: seen.append(signal.getsignal(signal.SIGINT)))
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, outer)
+    assert run.ran == 1 and not run.interrupted
+    assert seen and all(h is signal.SIG_IGN for h in seen)
+
+
 def test_ctrl_c_stops_the_sweep_with_the_table_written(tmp_path, client):
     """The last test of the module: its cancelled stand-ins keep both workers asleep
     for 10 s. Ctrl-C is sent from the progress line of design 0 (in the driver's
@@ -267,10 +283,15 @@ def test_ctrl_c_stops_the_sweep_with_the_table_written(tmp_path, client):
         if line.startswith("[1/3]"):
             os.kill(os.getpid(), signal.SIGINT)
 
-    before = signal.getsignal(signal.SIGINT)
-    run = run_sweep(sweep, tmp_path, client, log=log, task=_slow_after_design_0)
-    assert run.interrupted and run.ran == 1, f"SIGINT handler before: {before!r}"
-    assert signal.getsignal(signal.SIGINT) is before  # the driver's flag handler is gone
+    # a foreground Ctrl-C: a shell starts background jobs with SIGINT ignored, and the
+    # driver rightly leaves an ignored SIGINT ignored (the next test)
+    outer = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        run = run_sweep(sweep, tmp_path, client, log=log, task=_slow_after_design_0)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    finally:
+        signal.signal(signal.SIGINT, outer)
+    assert run.interrupted and run.ran == 1
     rows = read_summary(tmp_path / "summary.csv")
     assert [r["status"] for r in rows] == ["ok", "interrupted", "pending"]
     assert not (tmp_path / "figures").exists()
