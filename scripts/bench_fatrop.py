@@ -156,7 +156,7 @@ class StageNLP:
                 U = ca.reshape(uk[(n - 1) * nx:], s.nu, n)
                 tc = t0 + (tf - t0) * ca.DM(mesh.nodes()[a: a + n]).T
                 F, G, _ = fun.map(n)(X, U, p, tc)
-                A = np.linalg.inv(lgr.differentiation_matrix(n)[:, 1:])
+                A = lgr.integration_matrix(n)
                 half = (mesh.breakpoints[kk + 1] - mesh.breakpoints[kk]) / 2.0
                 # the integrals of the scaled states over [start, point j]
                 step = ca.mtimes(ca.diag(ca.DM(1.0 / tr.scale[s.x][:nx])),

@@ -55,7 +55,9 @@ def _weights(b: PointBlock) -> sps.csr_matrix:
     (before the state scaling)."""
     if b.defect_map is None:
         return sps.diags(b.alpha, format="csr")
-    A = sps.csc_matrix(np.asarray(ca.DM(b.defect_map)))  # A[j, k]
+    sp = b.defect_map.sparsity()  # A[j, k]
+    A = sps.csc_matrix((np.asarray(b.defect_map.nonzeros()), sp.row(), sp.colind()),
+                       shape=(sp.size1(), sp.size2()))
     return (sps.diags(b.alpha) @ A).T.tocsr()
 
 

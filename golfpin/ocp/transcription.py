@@ -428,11 +428,9 @@ class Transcription:
     def _blocks(mesh: Mesh, which: str):
         """Block-diagonal ``N x N`` sparse matrix of each interval's ``A_k``
         (``which="A"``, the integration matrix ``D_k[:, 1:]^-1``) or ``D_k[:, 1:]``."""
-        blocks = []
-        for nk in mesh.degrees:
-            d = lgr.differentiation_matrix(nk)[:, 1:]
-            blocks.append(np.linalg.inv(d) if which == "A" else d)
-        return sps.block_diag(blocks, format="csc")
+        return sps.block_diag([lgr.integration_matrix(nk) if which == "A"
+                               else lgr.differentiation_matrix(nk)[:, 1:]
+                               for nk in mesh.degrees], format="csc")
 
     def to_differential(self, name: str, lam: np.ndarray) -> np.ndarray:
         """Defect multipliers of phase ``name`` (``N x nx``, a row per point) in the
