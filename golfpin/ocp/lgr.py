@@ -164,15 +164,8 @@ def differentiation_matrix(n: int) -> np.ndarray:
     return _diff_cached(int(n)).copy()
 
 
-def integration_matrix(n: int) -> np.ndarray:
-    """LGR integration matrix, shape ``(n, n)``.
-
-    ``A[i, j] = integral_{-1}^{s_{i+1}} m_j(tau) dtau`` where ``m_j`` is the Lagrange
-    basis of the ``n`` LGR points and ``s_{i+1}`` runs over the support points after
-    the first (``tau_2, ..., tau_n, +1``). Given derivative values ``f`` at the LGR
-    points, ``x(-1) + A @ f`` is the integrated polynomial at those points (used by
-    the mesh error estimate). Computed with Gauss-Legendre quadrature, exact.
-    """
+@lru_cache(maxsize=64)
+def _integration_cached(n: int) -> np.ndarray:
     tau = lgr_points(n)
     ends = support_points(n)[1:]
     gx, gw = npleg.leggauss(n + 1)
@@ -180,4 +173,19 @@ def integration_matrix(n: int) -> np.ndarray:
     for i, b in enumerate(ends):
         q = -1.0 + (b + 1.0) * (gx + 1.0) / 2.0
         A[i] = (b + 1.0) / 2.0 * gw @ interpolation_matrix(tau, q)
+    A.setflags(write=False)
     return A
+
+
+def integration_matrix(n: int) -> np.ndarray:
+    """LGR integration matrix, shape ``(n, n)``.
+
+    ``A[i, j] = integral_{-1}^{s_{i+1}} m_j(tau) dtau`` where ``m_j`` is the Lagrange
+    basis of the ``n`` LGR points and ``s_{i+1}`` runs over the support points after
+    the first (``tau_2, ..., tau_n, +1``). Given derivative values ``f`` at the LGR
+    points, ``x(-1) + A @ f`` is the integrated polynomial at those points (used by
+    the mesh error estimate and the integral-form defects). Computed with
+    Gauss-Legendre quadrature, exact; once per ``n`` (a copy is returned).
+    """
+    lgr_nodes(n)  # validates n
+    return _integration_cached(int(n)).copy()
