@@ -184,17 +184,28 @@ class Progress:
 
 
 class IterationRecorder(ca.Callback):
-    """Ipopt iteration callback: records the iterate, reports progress, stops on Ctrl-C."""
+    """Ipopt iteration callback: records the iterate, reports progress, stops on Ctrl-C.
 
-    def __init__(self, nz: int, ng: int, report: Callable[[int, float, np.ndarray,
-                                                            np.ndarray], None]):
+    ``report(iteration, f, z, g)``, or None when nothing is reported: then the
+    iterate is kept as CasADi passes it and turned into an array only when
+    :attr:`last_z` is read (after a failed or interrupted solve), not every
+    iteration (1.4 ms a conversion of a 15 000-vector).
+    """
+
+    def __init__(self, nz: int, ng: int,
+                 report: Callable[[int, float, np.ndarray, np.ndarray], None] | None):
         ca.Callback.__init__(self)
         self.nz, self.ng, self.report = nz, ng, report
         self.iteration = -1
-        self.last_z: np.ndarray | None = None
+        self._last = None
         self.interrupted = False
         self.seconds = 0.0
         self.construct("ocp_iteration", {})
+
+    @property
+    def last_z(self) -> np.ndarray | None:
+        """The last iterate (scaled variables), or None before the first."""
+        return None if self._last is None else np.asarray(self._last).ravel().copy()
 
     def get_n_in(self):
         return ca.nlpsol_n_out()
@@ -221,9 +232,9 @@ class IterationRecorder(ca.Callback):
     def eval(self, arg):
         tic = time.perf_counter()
         self.iteration += 1
-        self.last_z = np.asarray(arg[0]).ravel().copy()
-        if not self.interrupted:
-            self.report(self.iteration, float(arg[1]), self.last_z,
+        self._last = ca.DM(arg[0])  # a copy: CasADi may reuse its argument's memory
+        if self.report is not None and not self.interrupted:
+            self.report(self.iteration, float(arg[1]), np.asarray(arg[0]).ravel(),
                         np.asarray(arg[2]).ravel())
         self.seconds += time.perf_counter() - tic
         return [1 if self.interrupted else 0]

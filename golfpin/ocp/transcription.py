@@ -510,13 +510,12 @@ class Transcription:
         limit_threads(self.ipopt.blas_threads)
 
         def report(k, f, z, g):
-            if progress is None:
-                return
             inf = max(0.0, float(np.max(np.maximum(lbg - g, g - ubg), initial=0.0)),
                       float(np.max(np.maximum(lbz - z, z - ubz), initial=0.0)))
             progress(Progress(mesh_iteration, k, f * osc, inf, _time.perf_counter() - started))
 
-        rec = IterationRecorder(self.layout.size, self.lbg.size, report)
+        rec = IterationRecorder(self.layout.size, self.lbg.size,
+                                None if progress is None else report)
         opts = {"iteration_callback": rec, "print_time": False, "expand": self.expand,
                 "error_on_fail": False,
                 **({"hess_lag": self.hessian} if self.hessian is not None else {}),

@@ -56,10 +56,17 @@ SWING_REFINEMENT = Refinement(tolerance=1e-5, max_iterations=12, min_degree=3, m
 #:   374 Ipopt iterations, meshes 1 to 4 152 instead of 190, the same meshes and
 #:   carry). Not on a first mesh: from the heuristic guess it took 171 instead of
 #:   121 iterations, and from a saved optimum (``--guess``) it left that optimum
-#:   for a neighbouring one 5e-7 worse in J.
+#:   for a neighbouring one 5e-7 worse in J;
+#: - ``fast_step_computation = "yes"``: Ipopt takes MUMPS's solution of each KKT system
+#:   as it comes, without computing its residual and refining it (at least one more
+#:   back-solve and a product with the KKT matrix per solve otherwise). Seventh
+#:   session, run back to back: linear algebra 14.1 against 15.4 s on the default
+#:   (284 against 280 iterations, the same meshes and carry),
+#:   ``configs/first_problem.toml`` 40.7 against 46.3 s (279 against 273).
 SWING_IPOPT = Ipopt(tol=1e-10, max_iter=20000, close_mu_init=1e-11, close_change=0.25,
                     options=MappingProxyType({"mu_strategy": "adaptive",
-                                              "mumps_pivot_order": 2}),
+                                              "mumps_pivot_order": 2,
+                                              "fast_step_computation": "yes"}),
                     warm_options=MappingProxyType({"mu_strategy": "monotone"}),
                     refined_options=MappingProxyType({"alpha_for_y": "full"}))
 
