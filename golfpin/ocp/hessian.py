@@ -202,7 +202,7 @@ def lagrangian_hessian(z: ca.MX, blocks: Sequence[PointBlock], endpoint_lagrangi
     gather = sps.csc_matrix((np.ones(r.size), (slot, pos)), shape=(key.size, offset))
     sp = ca.Sparsity(nz, nz, pattern.indptr.tolist(), pattern.indices.tolist())
     G = ca.DM(ca.Sparsity(key.size, offset, gather.indptr.tolist(),
-                          gather.indices.tolist()), gather.data)
+                          gather.indices.tolist()), gather.data.tolist())
     points = ca.MX(sp, ca.mtimes(G, vals))
     ends = ca.triu(ca.hessian(endpoint_lagrangian, z)[0])
     p = ca.MX.sym("p", 0)

@@ -153,5 +153,5 @@ def constraint_jacobian(z: ca.MX, ng: int, blocks: Sequence[PointBlock],
     sp = ca.Sparsity(ng, nz, pattern.indptr.tolist(), pattern.indices.tolist())
     gather.sort_indices()
     G = ca.DM(ca.Sparsity(key.size, offset, gather.indptr.tolist(), gather.indices.tolist()),
-              gather.data)
-    return ca.MX(sp, ca.DM(const) + ca.mtimes(G, ca.vertcat(*values)))
+              gather.data.tolist())
+    return ca.MX(sp, ca.DM(const.tolist()) + ca.mtimes(G, ca.vertcat(*values)))

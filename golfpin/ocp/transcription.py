@@ -201,7 +201,7 @@ def _dm(m) -> ca.DM:
     m = sps.csc_matrix(m)
     m.sort_indices()
     return ca.DM(ca.Sparsity(m.shape[0], m.shape[1], m.indptr.tolist(), m.indices.tolist()),
-                 m.data)
+                 m.data.tolist())  # a list converts faster than an array
 
 
 def _auto_scale(lo: float, hi: float, user: float | None) -> tuple[float, float]:
