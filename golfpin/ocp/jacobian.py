@@ -28,7 +28,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 
-from golfpin.ocp.hessian import PointBlock
+from golfpin.ocp.hessian import PointBlock, csc_sparsity
 
 __all__ = ["constraint_jacobian", "point_jacobian"]
 
@@ -150,8 +150,7 @@ def constraint_jacobian(z: ca.MX, ng: int, blocks: Sequence[PointBlock],
                             shape=(key.size, offset))
     const = np.zeros(key.size)
     np.add.at(const, slot[n_var:], lv)
-    sp = ca.Sparsity(ng, nz, pattern.indptr.tolist(), pattern.indices.tolist())
+    sp = csc_sparsity(pattern)
     gather.sort_indices()
-    G = ca.DM(ca.Sparsity(key.size, offset, gather.indptr.tolist(), gather.indices.tolist()),
-              gather.data.tolist())
+    G = ca.DM(csc_sparsity(gather), gather.data.tolist())
     return ca.MX(sp, ca.DM(const.tolist()) + ca.mtimes(G, ca.vertcat(*values)))

@@ -40,7 +40,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from golfpin.ocp import lgr
-from golfpin.ocp.hessian import PointBlock, lagrangian_hessian
+from golfpin.ocp.hessian import PointBlock, csc_sparsity, lagrangian_hessian
 from golfpin.ocp.ipopt import Ipopt, IterationRecorder, Progress, limit_threads
 from golfpin.ocp.jacobian import constraint_jacobian
 from golfpin.ocp.mesh import Mesh
@@ -200,8 +200,7 @@ def _dm(m) -> ca.DM:
     """A casadi sparse DM of a scipy sparse matrix (its structural nonzeros)."""
     m = sps.csc_matrix(m)
     m.sort_indices()
-    return ca.DM(ca.Sparsity(m.shape[0], m.shape[1], m.indptr.tolist(), m.indices.tolist()),
-                 m.data.tolist())  # a list converts faster than an array
+    return ca.DM(csc_sparsity(m), m.data.tolist())  # a list converts faster than an array
 
 
 def _auto_scale(lo: float, hi: float, user: float | None) -> tuple[float, float]:
