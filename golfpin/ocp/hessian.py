@@ -17,8 +17,9 @@ weight ``omega`` on the Lagrange integrand), and the defects' ``X D`` part is
 linear. So the Hessian is the sum of the mapped per-point Hessian of ``phi`` (a
 small function, built once per phase from the point function's SX source and
 compiled on its own, so the point function's library needs no second derivatives,
-:mod:`golfpin.ocp.compiled`) scattered into place, plus CasADi's Hessian of the endpoint part
-(events and Mayer term), which touches only the endpoint variables.
+:mod:`golfpin.ocp.compiled`) scattered into place, plus the Hessian of the endpoint part
+(events and Mayer term), which touches only the endpoint variables and is
+differentiated once a problem (:mod:`golfpin.ocp.endpoints`).
 
 Named integrals read by endpoint functions couple all points (their Hessian is
 dense), so a problem with named integrals keeps CasADi's own Hessian.
@@ -144,7 +145,7 @@ def _scatter(b: PointBlock, sp: ca.Sparsity):
     return gr[keep], gc[keep], pos[keep]
 
 
-def lagrangian_hessian(z: ca.MX, blocks: Sequence[PointBlock], endpoint_lagrangian,
+def lagrangian_hessian(z: ca.MX, blocks: Sequence[PointBlock], endpoint_hessian: ca.MX,
                        lam_f: ca.MX, lam_g: ca.MX, objective_scale: float,
                        point_hessians: Sequence[ca.Function | None] | None = None
                        ) -> ca.Function:
@@ -156,11 +157,11 @@ def lagrangian_hessian(z: ca.MX, blocks: Sequence[PointBlock], endpoint_lagrangi
         The NLP variable.
     blocks : sequence of PointBlock
         One per phase.
-    endpoint_lagrangian : casadi.MX
-        ``lam_f * mayer / objective_scale + lam_events' events(z)`` (scalar).
+    endpoint_hessian : casadi.MX
+        The ``nz x nz`` Hessian of ``lam_f * mayer / objective_scale + lam_events'
+        events(z)`` (:func:`golfpin.ocp.endpoints.on_mesh`).
     lam_f, lam_g : casadi.MX
-        The symbols in ``endpoint_lagrangian`` for the objective and constraint
-        multipliers.
+        The symbols for the objective and constraint multipliers.
     objective_scale : float
         The NLP minimises ``objective / objective_scale``.
     point_hessians : sequence of casadi.Function or None, optional
@@ -211,7 +212,7 @@ def lagrangian_hessian(z: ca.MX, blocks: Sequence[PointBlock], endpoint_lagrangi
     sp = csc_sparsity(pattern)
     G = ca.DM(csc_sparsity(gather), gather.data.tolist())
     points = ca.MX(sp, ca.mtimes(G, vals))
-    ends = ca.triu(ca.hessian(endpoint_lagrangian, z)[0])
+    ends = ca.triu(endpoint_hessian)
     p = ca.MX.sym("p", 0)
     return ca.Function("nlp_hess_l", [z, p, lam_f, lam_g], [ca.triu(points + ends)],
                        ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])

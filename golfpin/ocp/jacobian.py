@@ -63,7 +63,7 @@ def _weights(b: PointBlock) -> sps.csr_matrix:
 
 def constraint_jacobian(z: ca.MX, ng: int, blocks: Sequence[PointBlock],
                         point_jacobians: Sequence[ca.Function | None], linear: ca.MX,
-                        events: Sequence[tuple[slice, ca.MX]]) -> ca.MX:
+                        events: tuple[np.ndarray, ca.MX] | None) -> ca.MX:
     """The ``ng x nz`` Jacobian of the constraints (module docstring).
 
     Parameters
@@ -80,8 +80,9 @@ def constraint_jacobian(z: ca.MX, ng: int, blocks: Sequence[PointBlock],
     linear : casadi.MX
         An ``ng``-vector, linear in ``z``, holding every row's linear part (the
         defects' ``X D / S_x``, the durations) and zero elsewhere.
-    events : sequence of (slice, casadi.MX)
-        Each event block's rows in ``g`` and its (scaled) expression.
+    events : (ndarray, casadi.MX) or None
+        The event rows in ``g`` and their (scaled) Jacobian by ``z``
+        (:func:`golfpin.ocp.endpoints.on_mesh`); None without events.
     """
     nz = z.numel()
     rows, cols, weights, sources = [], [], [], []  # entry = weight * source value
@@ -120,11 +121,9 @@ def constraint_jacobian(z: ca.MX, ng: int, blocks: Sequence[PointBlock],
                 weights.append(np.full(b.n, 1.0 / b.path_scale[k]))
                 sources.append(pos[:, e])
             start += m
-    # the events' Jacobian, CasADi's (endpoint variables only)
-    ev_rows = np.concatenate([np.arange(s.start, s.stop) for s, _ in events]) if events \
-        else np.zeros(0, int)
-    if events:
-        je = ca.jacobian(ca.vertcat(*[e for _, e in events]), z)
+    # the events' Jacobian (endpoint variables only, differentiated once a problem)
+    if events is not None:
+        ev_rows, je = events
         er, ec = (np.asarray(v) for v in je.sparsity().get_triplet())
         rows.append(ev_rows[er])
         cols.append(ec)

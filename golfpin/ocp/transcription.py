@@ -40,6 +40,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from golfpin.ocp import lgr
+from golfpin.ocp.endpoints import endpoint_derivatives, endpoint_vector, on_mesh
 from golfpin.ocp.hessian import PointBlock, csc_sparsity, lagrangian_hessian
 from golfpin.ocp.ipopt import Ipopt, IterationRecorder, Progress, limit_threads
 from golfpin.ocp.jacobian import constraint_jacobian
@@ -368,8 +369,10 @@ class Transcription:
             if isinstance(expr, (float, int)) or expr.numel() == 0:
                 raise ProblemError(f"event {name!r} must return a casadi expression")
             lo_v, hi_v = _vector_bounds(f"event {name!r} bounds", (lo, hi), expr.numel())
-            add(f"event.{name}", expr, lo_v, hi_v, _constraint_scale(lo_v, hi_v, sc))
-            event_rows.append((self.blocks[next(reversed(self.blocks))], g[-1]))
+            cs = _constraint_scale(lo_v, hi_v, sc)
+            add(f"event.{name}", expr, lo_v, hi_v, cs)
+            event_rows.append((self.blocks[next(reversed(self.blocks))],
+                               np.broadcast_to(np.asarray(cs, dtype=float), (expr.numel(),))))
         if problem.mayer is not None:
             mayer = ca.vec(problem.mayer(ep))
             if mayer.numel() != 1:
@@ -387,17 +390,22 @@ class Transcription:
         self.hessian = self.jacobian = None
         if assembled_hessian and not expand and not any(ph.integrals for ph in problem.phases):
             lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", self.lbg.size)
-            ends_l = lam_f * mayer / problem.objective_scale if problem.mayer is not None else 0
-            for rows, expr in event_rows:
-                ends_l = ends_l + ca.dot(lam_g[rows], expr)
+            ev_rows = np.concatenate([np.arange(r.start, r.stop) for r, _ in event_rows]
+                                     ) if event_rows else np.zeros(0, int)
+            ev_scale = np.concatenate([c for _, c in event_rows]) if event_rows \
+                else np.zeros(0)
+            ends_h, ends_j = on_mesh(endpoint_derivatives(problem), endpoint_vector(ends), z,
+                                     lam_f / problem.objective_scale,
+                                     lam_g[ev_rows.tolist()], ev_scale)
             hs = [(point_hessians or {}).get(ph.name) for ph in problem.phases]
-            self.hessian = lagrangian_hessian(z, point_blocks, ends_l, lam_f, lam_g,
+            self.hessian = lagrangian_hessian(z, point_blocks, ends_h, lam_f, lam_g,
                                               problem.objective_scale, hs)
             if assembled_jacobian:
                 lin = ca.vertcat(*[linear.get(name, ca.MX.zeros(r.stop - r.start))
                                    for name, r in self.blocks.items()])
                 js = [(point_jacobians or {}).get(ph.name) for ph in problem.phases]
-                jac = constraint_jacobian(z, self.lbg.size, point_blocks, js, lin, event_rows)
+                jac = constraint_jacobian(z, self.lbg.size, point_blocks, js, lin,
+                                          (ev_rows, ends_j) if event_rows else None)
                 self.jacobian = ca.Function("nlp_jac_g", [z, ca.MX.sym("p", 0)],
                                             [self.nlp["g"], jac], ["x", "p"],
                                             ["g", "jac_g_x"])

@@ -232,6 +232,43 @@ def test_assembled_jacobian_equals_casadis(name, defects):
     np.testing.assert_array_equal(np.asarray(g), np.asarray(ref_g))
 
 
+@pytest.mark.parametrize("name", sorted(P.BUILDERS))
+def test_endpoint_derivatives_built_once_hold_on_another_mesh(name):
+    """The events' and Mayer term's derivatives are differentiated once a problem
+    (on symbols of the endpoint quantities) and reused on every mesh: on a second,
+    different mesh the assembled Hessian and Jacobian still equal CasADi's AD of
+    that mesh's NLP; a new event rebuilds them."""
+    from golfpin.ocp import Transcription
+    from golfpin.ocp.endpoints import endpoint_derivatives
+    from golfpin.ocp.mesh import Mesh
+
+    prob = P.BUILDERS[name]()
+    if any(ph.integrals for ph in prob.phases):
+        pytest.skip("named integrals: CasADi's derivatives are used")
+    first = {ph.name: ph.method.mesh() for ph in prob.phases}
+    Transcription(prob, first)
+    built = endpoint_derivatives(prob)
+    # another mesh: one interval more per phase, a degree more in the last interval
+    second = {n: Mesh(tuple(np.linspace(0, 1, m.intervals + 2)),
+                      (*[3] * m.intervals, m.degrees[-1] + 1)) for n, m in first.items()}
+    tr = Transcription(prob, second)
+    assert endpoint_derivatives(prob) is built
+    rng = np.random.default_rng(1)
+    z = rng.uniform(0.1, 0.4, tr.layout.size)
+    lam = rng.normal(size=tr.lbg.size)
+    ref_h = ca.nlpsol("s", "ipopt", tr.nlp, {"print_time": False}).get_function("nlp_hess_l")
+    a = np.asarray(ca.densify(ref_h(z, [], 0.7, lam)))
+    b = np.asarray(ca.densify(tr.hessian(z, [], 0.7, lam)))
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-12 * max(1.0, np.max(np.abs(a))))
+    ref_j = ca.Function("r", [tr.nlp["x"]], [ca.jacobian(tr.nlp["g"], tr.nlp["x"])])
+    a = np.asarray(ca.densify(ref_j(z)))
+    b = np.asarray(ca.densify(tr.jacobian(z, [])[1]))
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-13 * max(1.0, np.max(np.abs(a))))
+    ph = prob.phases[0]
+    prob.event(lambda ep: ep[ph.name].tf - ep[ph.name].t0, -1e9, 1e9, name="extra")
+    assert endpoint_derivatives(prob) is not built
+
+
 @needs_cc
 def test_functions_compiled_at_once_come_back_in_order_and_compute_their_sources(tmp_path):
     """The solver compiles a problem's functions in parallel (one compiler process per
