@@ -59,7 +59,7 @@ SWING_REFINEMENT = Refinement(tolerance=1e-5, max_iterations=12, min_degree=3, m
 #:   for a neighbouring one 5e-7 worse in J;
 #: - ``fast_step_computation = "yes"``: Ipopt takes MUMPS's solution of each KKT system
 #:   as it comes, without computing its residual and refining it (at least one more
-#:   back-solve and a product with the KKT matrix per solve otherwise). Seventh
+#:   back-solve and a product with the KKT matrix per solve otherwise). Eighth
 #:   session, run back to back: linear algebra 14.1 against 15.4 s on the default
 #:   (284 against 280 iterations, the same meshes and carry),
 #:   ``configs/first_problem.toml`` 40.7 against 46.3 s (279 against 273).
