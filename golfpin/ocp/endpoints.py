@@ -24,7 +24,7 @@ import casadi as ca
 
 from golfpin.ocp.problem import Endpoints, PhaseEnd, Problem, ProblemError
 
-__all__ = ["EndpointDerivatives", "endpoint_derivatives", "endpoint_vector"]
+__all__ = ["EndpointDerivatives", "endpoint_derivatives", "endpoint_vector", "on_mesh"]
 
 _FIELDS = ("t0", "tf", "x0", "xf", "p", "u0", "uf")
 
