@@ -15,7 +15,8 @@ one of:
 
 So the Jacobian is a constant, plus the mapped per-point Jacobian of
 ``[(tf - t0) f; g]`` with respect to ``y_k = (x_k, u_k, p, t0, tf)`` (scaled),
-scattered with those weights, plus CasADi's Jacobian of the events. The per-point
+scattered with those weights, plus the events' Jacobian (differentiated once a problem,
+:mod:`golfpin.ocp.endpoints`). The per-point
 Jacobian is built once per phase from the point function's SX source and compiled on
 its own, like the per-point Hessian.
 """

@@ -33,6 +33,7 @@ import signal
 import time as _time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import casadi as ca
@@ -202,6 +203,14 @@ def _dm(m) -> ca.DM:
     m = sps.csc_matrix(m)
     m.sort_indices()
     return ca.DM(csc_sparsity(m), m.data.tolist())  # a list converts faster than an array
+
+
+@lru_cache(maxsize=16)
+def _interval_blocks(degrees: tuple[int, ...], which: str):
+    """:meth:`Transcription._blocks` of a mesh with these interval degrees."""
+    return sps.block_diag([lgr.integration_matrix(nk) if which == "A"
+                           else lgr.differentiation_matrix(nk)[:, 1:]
+                           for nk in degrees], format="csc")
 
 
 def _auto_scale(lo: float, hi: float, user: float | None) -> tuple[float, float]:
@@ -434,10 +443,10 @@ class Transcription:
     @staticmethod
     def _blocks(mesh: Mesh, which: str):
         """Block-diagonal ``N x N`` sparse matrix of each interval's ``A_k``
-        (``which="A"``, the integration matrix ``D_k[:, 1:]^-1``) or ``D_k[:, 1:]``."""
-        return sps.block_diag([lgr.integration_matrix(nk) if which == "A"
-                               else lgr.differentiation_matrix(nk)[:, 1:]
-                               for nk in mesh.degrees], format="csc")
+        (``which="A"``, the integration matrix ``D_k[:, 1:]^-1``) or ``D_k[:, 1:]``;
+        built once per mesh (the defects, the point block and the multiplier guess
+        all read it), so not to be modified."""
+        return _interval_blocks(mesh.degrees, which)
 
     def to_differential(self, name: str, lam: np.ndarray) -> np.ndarray:
         """Defect multipliers of phase ``name`` (``N x nx``, a row per point) in the
