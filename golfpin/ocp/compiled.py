@@ -6,9 +6,14 @@ is compiled with CasADi's code generator and the machine's C compiler into one
 shared library together with the derivatives CasADi's MX algorithmic
 differentiation asks an external function for, by CasADi's naming convention:
 
-- ``jac_<f>``: the Jacobian of every output with respect to every input;
+- ``jac_<f>``: the Jacobian of every output with respect to every input. Left out
+  (``jacobian=False``) when the solver assembles the constraint Jacobian from its
+  own compiled per-point Jacobian (:mod:`golfpin.ocp.jacobian`): nothing then asks
+  the external for it (were it asked, CasADi would build it from ``adj1_`` sweeps),
+  and it is 1.2 of the swing point library's 2.0 s of gcc;
 - ``adj1_<f>``: one reverse (adjoint) sweep, ``J^T lambda`` (the gradient of
-  ``lambda' f``, used for the gradient of the Lagrangian);
+  ``lambda' f``, used for the gradient of the Lagrangian; CasADi's ``nlpsol``
+  builds that gradient, ``nlp_grad``, when it is created, so the library keeps it);
 - ``jac_adj1_<f>``: its Jacobian, whose block with respect to the inputs is the
   per-point Hessian of ``lambda' f`` (the Hessian of the Lagrangian). Left out
   (``second_order=False``) when the solver assembles the Lagrangian's Hessian from
@@ -122,18 +127,21 @@ class Compiled:
     message: str = ""
 
 
-def _members(fun: ca.Function, derivatives: bool, second_order: bool = True
-             ) -> list[ca.Function]:
+def _members(fun: ca.Function, derivatives: bool, second_order: bool = True,
+             jacobian: bool = True) -> list[ca.Function]:
     """``fun`` and the derivative functions named as ``casadi.external`` looks them up."""
     name = fun.name()
-    out = [fun]
+    out, names = [fun], [name]
     if derivatives:
         adj = fun.reverse(1)
-        out += [fun.jacobian(), adj] + ([adj.jacobian()] if second_order else [])
-        names = [name, f"jac_{name}", f"adj1_{name}"] + (
-            [f"jac_adj1_{name}"] if second_order else [])
-    else:
-        names = [name]
+        if jacobian:
+            out.append(fun.jacobian())
+            names.append(f"jac_{name}")
+        out.append(adj)
+        names.append(f"adj1_{name}")
+        if second_order:
+            out.append(adj.jacobian())
+            names.append(f"jac_adj1_{name}")
     renamed = []
     for f, n in zip(out, names, strict=True):
         if f.is_a("SXFunction"):
@@ -144,9 +152,10 @@ def _members(fun: ca.Function, derivatives: bool, second_order: bool = True
     return renamed
 
 
-def _source(fun: ca.Function, derivatives: bool, second_order: bool = True) -> str:
+def _source(fun: ca.Function, derivatives: bool, second_order: bool = True,
+            jacobian: bool = True) -> str:
     cg = ca.CodeGenerator("point.c", {"with_header": False})
-    for f in _members(fun, derivatives, second_order):
+    for f in _members(fun, derivatives, second_order, jacobian):
         cg.add(f)
     return cg.dump()
 
@@ -202,6 +211,7 @@ def _agrees(ext: ca.Function, fun: ca.Function) -> bool:
 
 def compile_function(fun: ca.Function, settings: Compiler | None = None, *,
                      derivatives: bool = True, second_order: bool = True,
+                     jacobian: bool = True,
                      notify: Callable[[str], None] | None = None) -> Compiled:
     """Compile ``fun`` (and its derivatives) to C, or load it from the cache.
 
@@ -218,6 +228,9 @@ def compile_function(fun: ca.Function, settings: Compiler | None = None, *,
     second_order : bool
         Include ``jac_adj1_`` (default True); False when nothing will ask the
         external for second derivatives (the solver's assembled Hessian).
+    jacobian : bool
+        Include ``jac_`` (default True); False when nothing will ask the external
+        for its Jacobian (the solver's assembled constraint Jacobian).
     notify : callable, optional
         Called with a one-line message when compiling starts or compiling is not
         possible (e.g. ``print``).
@@ -240,7 +253,7 @@ def compile_function(fun: ca.Function, settings: Compiler | None = None, *,
         say(msg)
         return Compiled(fun, "uncompiled", time.perf_counter() - tic, message=msg)
     try:
-        source = _source(fun, derivatives, second_order)
+        source = _source(fun, derivatives, second_order, jacobian)
     except RuntimeError as exc:  # code generation not supported for this function
         msg = f"{fun.name()} cannot be generated as C ({exc}); it runs uncompiled"
         say(msg)

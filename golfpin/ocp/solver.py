@@ -53,7 +53,8 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
     (``hessians``, ``jacobians``) the per-point Hessian of the Lagrangian and the
     per-point constraint Jacobian, compiled where possible, all at once (the
     per-point functions depend on the phases' scaling, not on the mesh). The point
-    function's library leaves out its second derivatives unless ``second_order``.
+    function's library leaves out its second derivatives unless ``second_order``, and
+    its Jacobian when the per-point Jacobian is compiled (``jacobians``).
 
     Returns ``(functions, estimators, report, point_hessians, point_jacobians)``. A
     phase whose point function was compiled without its second derivatives and whose
@@ -63,12 +64,18 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
     (they run in parallel, so the sum can exceed the wall time)."""
     settings = _settings(compiler)
     sources = {ph.name: ph.point_function() for ph in problem.phases}
+    per_point = (hessians or jacobians) and settings.enabled and settings.compiler() is not None
     jobs: dict = {}
     for ph in problem.phases:
-        jobs[ph.name, "point"] = (sources[ph.name][0], {"second_order": second_order})
+        # with the assembled constraint Jacobian nothing asks the point function's
+        # library for its Jacobian (its per-point Jacobian is compiled below, or used
+        # in SX form if that fails)
+        jobs[ph.name, "point"] = (sources[ph.name][0],
+                                  {"second_order": second_order,
+                                   "jacobian": not (jacobians and per_point)})
         if ph.estimate_fun is not None:
             jobs[ph.name, "estimate"] = (ph.error_function(), {"derivatives": False})
-    if (hessians or jacobians) and settings.enabled and settings.compiler() is not None:
+    if per_point:
         # the per-point functions need only the phases' point data (scaling, not the
         # mesh): read them from a transcription that builds no derivatives
         probe = Transcription(problem, {ph.name: ph.method.mesh() for ph in problem.phases},
@@ -90,7 +97,8 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
         r = report[name] = {"status": c.status,
                             "seconds": c.seconds + (e.seconds if e is not None else 0.0),
                             "library": str(c.path) if c.path else None, "message": c.message,
-                            "source": fun, "second_order": second_order}
+                            "source": fun, "second_order": second_order,
+                            "jacobian": jobs[name, "point"][1]["jacobian"]}
         if c.status == "uncompiled":
             continue  # the transcription builds the per-point functions on the SX one
         j = done.get((name, "jacobian"))
@@ -105,7 +113,7 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
             point_hessians[name] = h.function
         elif not second_order:
             full = compile_function(fun, settings, notify=notify)
-            r.update(seconds=r["seconds"] + full.seconds, second_order=True,
+            r.update(seconds=r["seconds"] + full.seconds, second_order=True, jacobian=True,
                      status=full.status, message=full.message,
                      library=str(full.path) if full.path else None)
             functions[name] = (full.function, paths)

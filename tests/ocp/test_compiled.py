@@ -140,24 +140,52 @@ def test_refinement_with_compiled_functions_meets_tolerance(tmp_path):
 
 
 @needs_cc
-def test_point_library_has_second_derivatives_only_when_casadi_needs_them(tmp_path):
+@pytest.mark.parametrize("hessian, jacobian", [(True, True), (True, False), (False, True)])
+def test_point_library_has_the_derivatives_casadi_needs_only(hessian, jacobian, tmp_path):
     """With the assembled Hessian the point function's library leaves out
-    ``jac_adj1_`` (nothing calls it); without it CasADi differentiates the external
-    and the library has it; both give the uncompiled optimum (the brachistochrone's
-    objective to 1e-10)."""
+    ``jac_adj1_``, with the assembled Jacobian too ``jac_`` (nothing calls them);
+    without them CasADi differentiates the external and the library has them; every
+    variant gives the uncompiled optimum (the brachistochrone's objective to 1e-10)."""
     import ctypes
 
     plain = P.brachistochrone().solve(refinement=False, verbose=False, compiler=False)
-    for assembled, cache in ((True, tmp_path / "a"), (False, tmp_path / "b")):
-        sol = P.brachistochrone().solve(refinement=False, verbose=False,
-                                        compiler=_cc(cache), assembled_hessian=assembled)
-        assert sol.objective == pytest.approx(plain.objective, rel=1e-10)
-        c = next(iter(sol.compilation.values()))
-        assert c["status"] == "compiled" and c["second_order"] is not assembled
-        stem = c["library"].rsplit("/", 1)[-1].split("-")[0]  # the point function's name
-        lib = ctypes.CDLL(c["library"])
-        assert hasattr(lib, stem) and hasattr(lib, f"jac_{stem}") and hasattr(lib, f"adj1_{stem}")
-        assert hasattr(lib, f"jac_adj1_{stem}") is not assembled
+    sol = P.brachistochrone().solve(refinement=False, verbose=False, compiler=_cc(tmp_path),
+                                    assembled_hessian=hessian, assembled_jacobian=jacobian)
+    assert sol.objective == pytest.approx(plain.objective, rel=1e-10)
+    c = next(iter(sol.compilation.values()))
+    # the constraint Jacobian is assembled only with the assembled Hessian
+    has_jac = not (hessian and jacobian)
+    assert c["status"] == "compiled" and c["second_order"] is not hessian
+    assert c["jacobian"] is has_jac
+    stem = c["library"].rsplit("/", 1)[-1].split("-")[0]  # the point function's name
+    lib = ctypes.CDLL(c["library"])
+    assert hasattr(lib, stem) and hasattr(lib, f"adj1_{stem}")
+    assert hasattr(lib, f"jac_{stem}") is has_jac
+    assert hasattr(lib, f"jac_adj1_{stem}") is not hessian
+
+
+@needs_cc
+def test_a_jacobian_that_cannot_be_compiled_is_assembled_from_its_source(
+        tmp_path, monkeypatch):
+    """If the per-point Jacobian fails to compile, the assembled Jacobian uses its SX
+    form, which needs nothing of the point library (compiled without ``jac_``): the
+    same optimum."""
+    import golfpin.ocp.solver as solver
+    from golfpin.ocp.compiled import Compiled
+
+    real = solver.compile_function
+
+    def failing_jacobians(fun, *args, **kwargs):
+        if fun.name().endswith("_jacobian"):
+            return Compiled(fun, "uncompiled", 0.0, message="refused by the test")
+        return real(fun, *args, **kwargs)
+
+    monkeypatch.setattr(solver, "compile_function", failing_jacobians)
+    plain = P.brachistochrone().solve(refinement=False, verbose=False, compiler=False)
+    sol = P.brachistochrone().solve(refinement=False, verbose=False, compiler=_cc(tmp_path))
+    assert sol.objective == pytest.approx(plain.objective, rel=1e-10)
+    c = next(iter(sol.compilation.values()))
+    assert c["status"] == "compiled" and c["jacobian"] is False
 
 
 @needs_cc
@@ -183,9 +211,10 @@ def test_a_hessian_that_cannot_be_compiled_brings_the_second_derivatives_back(
     sol = P.brachistochrone().solve(refinement=False, verbose=False, compiler=_cc(tmp_path))
     assert sol.objective == pytest.approx(plain.objective, rel=1e-10)
     c = next(iter(sol.compilation.values()))
-    assert c["status"] == "compiled" and c["second_order"] is True
+    assert c["status"] == "compiled" and c["second_order"] is True and c["jacobian"] is True
     stem = c["library"].rsplit("/", 1)[-1].split("-")[0]
-    assert hasattr(ctypes.CDLL(c["library"]), f"jac_adj1_{stem}")
+    lib = ctypes.CDLL(c["library"])
+    assert hasattr(lib, f"jac_adj1_{stem}") and hasattr(lib, f"jac_{stem}")
 
 
 @pytest.mark.parametrize("defects", ["differential", "integral"])
