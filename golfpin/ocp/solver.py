@@ -87,7 +87,13 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
             if jacobians:
                 jobs[name, "jacobian"] = (point_jacobian(block, sources[name][0]),
                                           {"derivatives": False})
-    done = dict(zip(jobs, _compile_jobs(list(jobs.values()), settings, notify), strict=True))
+    # the longest compiles first, so that the last to start is a short one (the
+    # swing's gcc: per-point Hessian 3.5 s, per-point Jacobian 1.2, point function
+    # 0.8, error estimate 0.3)
+    rank = {"hessian": 0, "jacobian": 1, "point": 2, "estimate": 3}
+    order = sorted(jobs, key=lambda key: rank[key[1]])
+    done = dict(zip(order, _compile_jobs([jobs[k] for k in order], settings, notify),
+                    strict=True))
     functions, estimators, report, point_hessians, point_jacobians = {}, {}, {}, {}, {}
     for ph in problem.phases:
         name, (fun, paths) = ph.name, sources[ph.name]
