@@ -27,6 +27,14 @@ converges slowly gets the points it needs in one step rather than one or two per
 round (on by default: on the swing 329 Ipopt iterations instead of 366, the same
 10 meshes and carry to 1e-9).
 
+Small rounds (:attr:`Refinement.small_round`, :attr:`Refinement.small_margin`): once
+the mesh is nearly converged a round refines a few intervals just over the
+tolerance, and aimed at the tolerance itself (``m = 1``) about half of them land just
+over it again, each time for a whole new NLP solve that costs about the same whatever
+it adds. A round that would add at most ``small_round`` of the mesh's points is
+therefore recomputed with ``m = small_margin``. Off in :class:`Refinement` (the rule
+as published); the swing's refinement uses 2 % and 0.3 (README, Speed).
+
 References
 ----------
 Patterson, M. A., Hager, W. W., Rao, A. V. (2015). A ph mesh refinement method for
@@ -192,6 +200,10 @@ class Refinement:
     margin : float
         Points are added to reach ``margin * tolerance``, in (0, 1] (1: the PHR
         rule as published).
+    small_round, small_margin : float
+        A round that would add at most ``small_round`` of the mesh's points (a few
+        intervals just over the tolerance) aims at ``small_margin * tolerance``
+        instead (module docstring); ``small_round = 0`` (default) never does.
     measured_decay : bool
         Use an interval's measured error decay where the previous mesh had it with
         fewer points (module docstring).
@@ -202,6 +214,8 @@ class Refinement:
     min_degree: int = 3
     max_degree: int = 10
     margin: float = 1.0
+    small_round: float = 0.0
+    small_margin: float = 1.0
     measured_decay: bool = True
 
     def __post_init__(self):
@@ -211,6 +225,12 @@ class Refinement:
             raise ValueError(f"Refinement: max_iterations = {self.max_iterations!r} must be >= 0")
         if not 0 < self.margin <= 1:
             raise ValueError(f"Refinement: margin = {self.margin!r} must be in (0, 1]")
+        if not 0 <= self.small_round <= 1:
+            raise ValueError(f"Refinement: small_round = {self.small_round!r} must be in "
+                             "[0, 1]")
+        if not 0 < self.small_margin <= 1:
+            raise ValueError(f"Refinement: small_margin = {self.small_margin!r} must be in "
+                             "(0, 1]")
         if not 1 <= self.min_degree <= self.max_degree:
             raise ValueError(
                 f"Refinement: need 1 <= min_degree ({self.min_degree}) <= max_degree "
@@ -353,9 +373,18 @@ def refine(mesh: Mesh, errors: np.ndarray, settings: Refinement,
     ``previous``, optional, is the mesh solved before ``mesh`` and its errors, for
     the measured decay (used only if :attr:`Refinement.measured_decay`).
     """
-    tol = settings.tolerance
-    target = settings.margin * tol
     before = _previous_points(previous) if settings.measured_decay else {}
+    new = _refined(mesh, errors, settings, before, settings.margin)
+    if mesh.points < new.points <= mesh.points * (1 + settings.small_round):
+        new = _refined(mesh, errors, settings, before, settings.small_margin)
+    return new
+
+
+def _refined(mesh: Mesh, errors: np.ndarray, settings: Refinement, before: dict,
+             margin: float) -> Mesh:
+    """:func:`refine`'s rule with the target ``margin * tolerance``."""
+    tol = settings.tolerance
+    target = margin * tol
     bps = [mesh.breakpoints[0]]
     degs: list[int] = []
     for k, n in enumerate(mesh.degrees):

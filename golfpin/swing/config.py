@@ -23,8 +23,13 @@ from golfpin.urdf import GOLFER_JOINTS
 #: The swing's refinement: the paper's mesh tolerance 1e-5; intervals are split once
 #: they would need more than 6 points, not the 10 of the general-purpose
 #: :class:`~golfpin.ocp.Refinement` (on the default problem degree 6 reaches the
-#: tolerance in half the time; README, Speed).
-SWING_REFINEMENT = Refinement(tolerance=1e-5, max_iterations=12, min_degree=3, max_degree=6)
+#: tolerance in half the time; README, Speed); a round that adds at most 2 % of the
+#: points aims at 0.3 of the tolerance (``small_round``, ``small_margin``): over the
+#: default and seven neighbour starts 66 NLP solves against 79 and 2338 Ipopt
+#: iterations against 2480, fewer on every start, carries within 1.2e-7 (the carry's
+#: own discretisation error at this tolerance; README, Speed).
+SWING_REFINEMENT = Refinement(tolerance=1e-5, max_iterations=12, min_degree=3, max_degree=6,
+                              small_round=0.02, small_margin=0.3)
 
 #: The paper's Ipopt settings (relative tolerance 1e-10, 20000 iterations), with, by
 #: measurement on the default problem (README, Speed; ``scripts/bench_swing.py``):
@@ -417,6 +422,9 @@ def _check_refinement(r: Refinement) -> None:
     check_int("swing.refinement.max_iterations", r.max_iterations, 0, 100)
     check_int("swing.refinement.min_degree", r.min_degree, 1, 20)
     check_int("swing.refinement.max_degree", r.max_degree, r.min_degree, 20)
+    check_real("swing.refinement.margin", r.margin, 0, 1, lo_open=True)
+    check_real("swing.refinement.small_round", r.small_round, 0, 1, lo_open=False)
+    check_real("swing.refinement.small_margin", r.small_margin, 0, 1, lo_open=True)
 
 
 def _check_ipopt(ip: Ipopt) -> None:

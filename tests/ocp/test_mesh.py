@@ -68,6 +68,28 @@ def test_ph_rule_raises_degree_or_splits():
     assert refine(mesh, np.array([2e-5, 0.0]), settings).degrees == (5, 4)
 
 
+def test_a_small_round_aims_below_the_tolerance():
+    """50 intervals of 4 points (200): one just over the tolerance (2e-5 for 1e-5)
+    gets one point by PHR (ceil(log 2 / log 4) = 1), a round of 0.5 %; with
+    ``small_round = 0.02`` it aims at ``0.3 tol`` instead: ceil(log(2 / 0.3) / log 4)
+    = 2 points. A round over 2 % keeps the published target."""
+    mesh = Mesh(tuple(np.linspace(0.0, 1.0, 51)), (4,) * 50)
+    small = Refinement(tolerance=1e-5, small_round=0.02, small_margin=0.3)
+    one = np.full(50, 1e-6)
+    one[7] = 2e-5
+    assert refine(mesh, one, Refinement(tolerance=1e-5)).degrees[7] == 5
+    new = refine(mesh, one, small)
+    assert new.degrees[7] == 6 and new.points == 202
+    # ten such intervals: PHR adds 10 points (5 %), more than 2 %: unchanged rule
+    many = np.full(50, 1e-6)
+    many[:10] = 2e-5
+    assert refine(mesh, many, small).degrees == refine(mesh, many, Refinement(tolerance=1e-5)).degrees
+    assert refine(mesh, many, small).points == 210
+    for bad in ({"small_round": -0.1}, {"small_round": 1.5}, {"small_margin": 0.0}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            Refinement(**bad)
+
+
 def test_mesh_validation():
     with pytest.raises(ValueError, match="rise strictly"):
         Mesh((0.0, 0.7, 0.6, 1.0), (3, 3, 3))
