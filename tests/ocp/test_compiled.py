@@ -164,25 +164,32 @@ def test_point_library_has_the_derivatives_casadi_needs_only(hessian, jacobian, 
     assert hasattr(lib, f"jac_adj1_{stem}") is not hessian
 
 
+def _solved_refusing(suffix: str, monkeypatch, tmp_path):
+    """The brachistochrone uncompiled, and compiled with every function whose name
+    ends with ``suffix`` refused by the compiler (left uncompiled)."""
+    import golfpin.ocp.solver as solver
+    from golfpin.ocp.compiled import Compiled
+
+    real = solver.compile_function
+
+    def refusing(fun, *args, **kwargs):
+        if fun.name().endswith(suffix):
+            return Compiled(fun, "uncompiled", 0.0, message="refused by the test")
+        return real(fun, *args, **kwargs)
+
+    monkeypatch.setattr(solver, "compile_function", refusing)
+    plain = P.brachistochrone().solve(refinement=False, verbose=False, compiler=False)
+    sol = P.brachistochrone().solve(refinement=False, verbose=False, compiler=_cc(tmp_path))
+    return plain, sol
+
+
 @needs_cc
 def test_a_jacobian_that_cannot_be_compiled_is_assembled_from_its_source(
         tmp_path, monkeypatch):
     """If the per-point Jacobian fails to compile, the assembled Jacobian uses its SX
     form, which needs nothing of the point library (compiled without ``jac_``): the
     same optimum."""
-    import golfpin.ocp.solver as solver
-    from golfpin.ocp.compiled import Compiled
-
-    real = solver.compile_function
-
-    def failing_jacobians(fun, *args, **kwargs):
-        if fun.name().endswith("_jacobian"):
-            return Compiled(fun, "uncompiled", 0.0, message="refused by the test")
-        return real(fun, *args, **kwargs)
-
-    monkeypatch.setattr(solver, "compile_function", failing_jacobians)
-    plain = P.brachistochrone().solve(refinement=False, verbose=False, compiler=False)
-    sol = P.brachistochrone().solve(refinement=False, verbose=False, compiler=_cc(tmp_path))
+    plain, sol = _solved_refusing("_jacobian", monkeypatch, tmp_path)
     assert sol.objective == pytest.approx(plain.objective, rel=1e-10)
     c = next(iter(sol.compilation.values()))
     assert c["status"] == "compiled" and c["jacobian"] is False
@@ -196,19 +203,7 @@ def test_a_hessian_that_cannot_be_compiled_brings_the_second_derivatives_back(
     optimum, and the record names the library that was used."""
     import ctypes
 
-    import golfpin.ocp.solver as solver
-    from golfpin.ocp.compiled import Compiled
-
-    real = solver.compile_function
-
-    def failing_hessians(fun, *args, **kwargs):
-        if fun.name().endswith("_hessian"):
-            return Compiled(fun, "uncompiled", 0.0, message="refused by the test")
-        return real(fun, *args, **kwargs)
-
-    monkeypatch.setattr(solver, "compile_function", failing_hessians)
-    plain = P.brachistochrone().solve(refinement=False, verbose=False, compiler=False)
-    sol = P.brachistochrone().solve(refinement=False, verbose=False, compiler=_cc(tmp_path))
+    plain, sol = _solved_refusing("_hessian", monkeypatch, tmp_path)
     assert sol.objective == pytest.approx(plain.objective, rel=1e-10)
     c = next(iter(sol.compilation.values()))
     assert c["status"] == "compiled" and c["second_order"] is True and c["jacobian"] is True
