@@ -68,11 +68,13 @@ def main() -> None:
         its = [m.nlp_iterations for m in sol.mesh_history]
         row = {"start": label, "solves": len(its), "iterations": sum(its), "per_mesh": its,
                "points": sum(sol.mesh_history[-1].points.values()), "wall_s": wall,
+               "success": sol.success, "status": sol.status,
                "mesh_converged": sol.mesh_converged, "carry_m": sol.objective ** -0.5}
         rows.append(row)
         print(f"{label:14s} {row['solves']:2d} solves, {row['iterations']:4d} iterations "
               f"{its}, {row['points']} points, {wall:6.1f} s, carry {row['carry_m']:.9f} m"
-              f"{'' if sol.mesh_converged else ', NOT converged'}", flush=True)
+              f"{'' if sol.mesh_converged else ', mesh NOT converged'}"
+              f"{'' if sol.success else f', {sol.status}'}", flush=True)
     total = {k: sum(r[k] for r in rows) for k in ("solves", "iterations", "wall_s")}
     print(f"total: {total['solves']} solves, {total['iterations']} iterations, "
           f"{total['wall_s']:.1f} s; {sum(r['mesh_converged'] for r in rows)} of "

@@ -8,7 +8,7 @@ differentiation asks an external function for, by CasADi's naming convention:
 
 - ``jac_<f>``: the Jacobian of every output with respect to every input. Left out
   (``jacobian=False``) when the solver assembles the constraint Jacobian from its
-  own compiled per-point Jacobian (:mod:`golfpin.ocp.jacobian`): nothing then asks
+  own per-point Jacobian (:mod:`golfpin.ocp.jacobian`): nothing then asks
   the external for it (were it asked, CasADi would build it from ``adj1_`` sweeps),
   and it is 1.2 of the swing point library's 2.0 s of gcc;
 - ``adj1_<f>``: one reverse (adjoint) sweep, ``J^T lambda`` (the gradient of

@@ -202,8 +202,9 @@ class Refinement:
         rule as published).
     small_round, small_margin : float
         A round that would add at most ``small_round`` of the mesh's points (a few
-        intervals just over the tolerance) aims at ``small_margin * tolerance``
-        instead (module docstring); ``small_round = 0`` (default) never does.
+        intervals just over the tolerance) aims at ``min(margin, small_margin) *
+        tolerance`` instead (module docstring); ``small_round = 0`` (default) never
+        does.
     measured_decay : bool
         Use an interval's measured error decay where the previous mesh had it with
         fewer points (module docstring).
@@ -376,7 +377,8 @@ def refine(mesh: Mesh, errors: np.ndarray, settings: Refinement,
     before = _previous_points(previous) if settings.measured_decay else {}
     new = _refined(mesh, errors, settings, before, settings.margin)
     if mesh.points < new.points <= mesh.points * (1 + settings.small_round):
-        new = _refined(mesh, errors, settings, before, settings.small_margin)
+        new = _refined(mesh, errors, settings, before,
+                       min(settings.margin, settings.small_margin))
     return new
 
 

@@ -54,14 +54,16 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
     per-point constraint Jacobian, compiled where possible, all at once (the
     per-point functions depend on the phases' scaling, not on the mesh). The point
     function's library leaves out its second derivatives unless ``second_order``, and
-    its Jacobian when the per-point Jacobian is compiled (``jacobians``).
+    its Jacobian when a per-point Jacobian is asked for (``jacobians``, with a
+    compiler): the assembled Jacobian then uses that one, compiled or, if its compile
+    fails, in SX form.
 
     Returns ``(functions, estimators, report, point_hessians, point_jacobians)``. A
     phase whose point function was compiled without its second derivatives and whose
-    Hessian cannot be compiled gets its point function compiled again with them, so
-    that CasADi can differentiate it; a per-point Jacobian that cannot be compiled is
-    used in its SX form. ``report[phase]["seconds"]`` sums the phase's compile jobs
-    (they run in parallel, so the sum can exceed the wall time)."""
+    Hessian cannot be compiled gets its point function compiled again with them (and
+    its Jacobian), so that CasADi can differentiate it; a per-point Jacobian that
+    cannot be compiled is used in its SX form. ``report[phase]["seconds"]`` sums the
+    phase's compile jobs (they run in parallel, so the sum can exceed the wall time)."""
     settings = _settings(compiler)
     sources = {ph.name: ph.point_function() for ph in problem.phases}
     per_point = (hessians or jacobians) and settings.enabled and settings.compiler() is not None

@@ -422,9 +422,6 @@ def _check_refinement(r: Refinement) -> None:
     check_int("swing.refinement.max_iterations", r.max_iterations, 0, 100)
     check_int("swing.refinement.min_degree", r.min_degree, 1, 20)
     check_int("swing.refinement.max_degree", r.max_degree, r.min_degree, 20)
-    check_real("swing.refinement.margin", r.margin, 0, 1, lo_open=True)
-    check_real("swing.refinement.small_round", r.small_round, 0, 1, lo_open=False)
-    check_real("swing.refinement.small_margin", r.small_margin, 0, 1, lo_open=True)
 
 
 def _check_ipopt(ip: Ipopt) -> None:

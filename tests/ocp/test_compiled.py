@@ -189,10 +189,42 @@ def test_a_jacobian_that_cannot_be_compiled_is_assembled_from_its_source(
     """If the per-point Jacobian fails to compile, the assembled Jacobian uses its SX
     form, which needs nothing of the point library (compiled without ``jac_``): the
     same optimum."""
+    from golfpin.ocp.solver import _compile
+
     plain, sol = _solved_refusing("_jacobian", monkeypatch, tmp_path)
     assert sol.objective == pytest.approx(plain.objective, rel=1e-10)
     c = next(iter(sol.compilation.values()))
     assert c["status"] == "compiled" and c["jacobian"] is False
+    # ... and the assembled Jacobian was built on the SX per-point Jacobian
+    *_, jacobians = _compile(P.brachistochrone(), _cc(tmp_path), None, second_order=False,
+                             hessians=True, jacobians=True)
+    assert all(j.is_a("SXFunction") for j in jacobians.values()) and jacobians
+
+
+@needs_cc
+@pytest.mark.parametrize("assembled", [True, False])
+def test_the_point_librarys_jacobian_is_asked_for_only_without_the_assembled_one(
+        assembled, tmp_path):
+    """What CasADi derives from the point external when Ipopt's NLP functions are
+    built: with the assembled Jacobian only the reverse sweep ``adj1_`` (for
+    ``nlpsol``'s Lagrangian gradient), never ``jac_``; without it ``jac_`` too."""
+    from golfpin.ocp import Transcription
+    from golfpin.ocp.solver import _compile
+
+    prob = P.brachistochrone()
+    functions, _, report, hessians, jacobians = _compile(
+        prob, _cc(tmp_path), None, second_order=False, hessians=True, jacobians=assembled)
+    meshes = {ph.name: ph.method.mesh() for ph in prob.phases}
+    tr = Transcription(prob, meshes, functions=functions, point_hessians=hessians,
+                       point_jacobians=jacobians, assembled_jacobian=assembled)
+    opts = {"hess_lag": tr.hessian, "print_time": False,
+            **({"jac_g": tr.jacobian} if assembled else {})}
+    solver = ca.nlpsol("nlp", "ipopt", tr.nlp, opts)  # noqa: F841 - kept alive for the cache
+    (name, (ext, _)), = functions.items()
+    asked = set(ext.cache())
+    assert report[name]["jacobian"] is not assembled
+    assert f"adj1_{ext.name()}" in asked
+    assert (f"jac_{ext.name()}" in asked) is not assembled
 
 
 @needs_cc

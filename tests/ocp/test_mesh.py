@@ -83,8 +83,11 @@ def test_a_small_round_aims_below_the_tolerance():
     # ten such intervals: PHR adds 10 points (5 %), more than 2 %: unchanged rule
     many = np.full(50, 1e-6)
     many[:10] = 2e-5
-    assert refine(mesh, many, small).degrees == refine(mesh, many, Refinement(tolerance=1e-5)).degrees
-    assert refine(mesh, many, small).points == 210
+    plain = refine(mesh, many, Refinement(tolerance=1e-5))
+    assert refine(mesh, many, small).degrees == plain.degrees and plain.points == 210
+    # a small margin never aims a small round above the round's own margin
+    tight = Refinement(tolerance=1e-5, margin=0.3, small_round=0.02)
+    assert refine(mesh, one, tight).degrees[7] == 6
     for bad in ({"small_round": -0.1}, {"small_round": 1.5}, {"small_margin": 0.0}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             Refinement(**bad)
