@@ -59,7 +59,10 @@ class PointBlock:
         Indices in ``z`` of each point's states and controls.
     p_index : ndarray
         Indices of the parameters.
-    t0_index, tf_index : int
+    t0_index : int
+    tf_index : ndarray, shape (n,)
+        Index of the final time each point reads (``tf`` or its block's copy,
+        :attr:`golfpin.ocp.Problem.time_blocks`).
     scale, shift : ndarray
         ``w = shift + scale * z`` for ``(x, u, p, t0, tf)`` of one point.
     fractions, alpha, weights : ndarray, shape (n,)
@@ -89,7 +92,7 @@ class PointBlock:
     u_index: np.ndarray
     p_index: np.ndarray
     t0_index: int
-    tf_index: int
+    tf_index: np.ndarray
     scale: np.ndarray
     shift: np.ndarray
     fractions: np.ndarray
@@ -101,6 +104,13 @@ class PointBlock:
     path_rows: list
     lagrange: bool
     defect_map: ca.DM | None = None
+
+
+def point_indices(b: PointBlock) -> np.ndarray:
+    """``(n, ny)``: per point the indices in ``z`` of its ``y = (x, u, p, t0, tf)``."""
+    return np.column_stack([b.x_index, b.u_index, np.tile(b.p_index, (b.n, 1)),
+                            np.full((b.n, 1), b.t0_index),
+                            np.broadcast_to(b.tf_index, (b.n,))[:, None]])
 
 
 def point_hessian(b: PointBlock, fun: ca.Function | None = None) -> ca.Function:
@@ -137,8 +147,7 @@ def point_hessian(b: PointBlock, fun: ca.Function | None = None) -> ca.Function:
 def _scatter(b: PointBlock, sp: ca.Sparsity):
     """Rows, columns (upper triangle) in ``z`` and positions in the mapped output."""
     rows, cols = (np.asarray(v) for v in sp.get_triplet())
-    idx = np.column_stack([b.x_index, b.u_index, np.tile(b.p_index, (b.n, 1)),
-                           np.full((b.n, 1), b.t0_index), np.full((b.n, 1), b.tf_index)])
+    idx = point_indices(b)
     gr, gc = idx[:, rows], idx[:, cols]  # (n, nnz) global row and column
     pos = np.arange(b.n * rows.size).reshape(b.n, rows.size)
     keep = gr <= gc
@@ -179,8 +188,7 @@ def lagrangian_hessian(z: ca.MX, blocks: Sequence[PointBlock], endpoint_hessian:
     given = list(point_hessians) if point_hessians is not None else [None] * len(blocks)
     for b, hfun in zip(blocks, given, strict=True):
         hfun = hfun if hfun is not None else point_hessian(b)
-        idx = np.column_stack([b.x_index, b.u_index, np.tile(b.p_index, (b.n, 1)),
-                               np.full((b.n, 1), b.t0_index), np.full((b.n, 1), b.tf_index)])
+        idx = point_indices(b)
         Y = ca.reshape(z[idx.ravel().tolist()], idx.shape[1], b.n)
         C = ca.DM(np.vstack([b.fractions, b.alpha, b.weights]))
         lam_d = ca.reshape(lam_g[b.defect_rows], b.nx, b.n)

@@ -29,7 +29,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 
-from golfpin.ocp.hessian import PointBlock, csc_sparsity
+from golfpin.ocp.hessian import PointBlock, csc_sparsity, point_indices
 
 __all__ = ["constraint_jacobian", "point_jacobian"]
 
@@ -90,8 +90,7 @@ def constraint_jacobian(z: ca.MX, ng: int, blocks: Sequence[PointBlock],
     values, offset = [], 0
     for b, jfun in zip(blocks, point_jacobians, strict=True):
         jfun = jfun if jfun is not None else point_jacobian(b)
-        idx = np.column_stack([b.x_index, b.u_index, np.tile(b.p_index, (b.n, 1)),
-                               np.full((b.n, 1), b.t0_index), np.full((b.n, 1), b.tf_index)])
+        idx = point_indices(b)
         Y = ca.reshape(z[idx.ravel().tolist()], idx.shape[1], b.n)
         V = jfun.map(b.n)(Y, ca.DM(b.fractions).T)
         values.append(ca.vec(V.nz[:]))

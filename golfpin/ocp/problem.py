@@ -572,10 +572,19 @@ class Problem:
         with every phase's Lagrange terms (to maximise ``J``, minimise ``-J``).
     objective_scale : float
         The NLP minimises ``objective / objective_scale`` (default 1).
+    time_blocks : int
+        Copies of a free final time per phase (default 1: none). With ``K > 1`` the
+        transcription gives each of ``K`` consecutive blocks of a phase's intervals
+        its own copy of ``tf``, equal to it by a linear constraint, where the phase
+        has a free final time and at least ``K`` intervals: otherwise every defect
+        row holds the one ``tf``, a dense column of the KKT matrix that makes
+        MUMPS's approximate-minimum-fill analysis of each new mesh cost
+        ``O(rows x points)`` (:mod:`golfpin.ocp.transcription`). The NLP's optimum
+        is the same.
     """
 
     def __init__(self, phases: Sequence[Phase], mayer: Callable | None = None,
-                 objective_scale: float = 1.0):
+                 objective_scale: float = 1.0, time_blocks: int = 1):
         if isinstance(phases, Phase):
             phases = [phases]
         self.phases = list(phases)
@@ -584,8 +593,12 @@ class Problem:
             raise ProblemError(f"phases {names} must be one or more, with unique names")
         if not objective_scale > 0:
             raise ProblemError(f"objective_scale = {objective_scale!r} must be > 0")
+        if isinstance(time_blocks, bool) or not isinstance(time_blocks, int) \
+                or time_blocks < 1:
+            raise ProblemError(f"time_blocks = {time_blocks!r} must be an integer >= 1")
         self.mayer = mayer
         self.objective_scale = float(objective_scale)
+        self.time_blocks = time_blocks
         self.events: list[tuple[str, Callable, Any, Any, Any]] = []
 
     def phase(self, name: str) -> Phase:

@@ -58,6 +58,13 @@ from golfpin.ocp.solution import PhaseSolution
 
 __all__ = ["DEFECT_FORMS", "Layout", "NLPResult", "PhaseSlices", "Transcription"]
 
+#: A phase's final time gets its copies (Problem.time_blocks) only on a mesh with at
+#: least this many intervals a block: on the swing's first mesh (30 intervals, 8
+#: blocks) the copies made each factorisation about 1.5x dearer (22 against 14.5 ms
+#: an iteration) for an analysis that costs 0.03 s there; from 72 intervals on they
+#: save more in the analysis than they cost (README, Speed).
+TIME_BLOCK_INTERVALS = 4
+
 #: The forms of the defect constraints (module docstring).
 DEFECT_FORMS = ("differential", "integral")
 
@@ -149,7 +156,28 @@ class Layout:
             self.phases[ph.name] = PhaseSlices(ph.name, mesh, nx, nu, npar, xs, us, us.stop,
                                                us.stop + 1, p)
             k = p.stop
+        # the final time's copies (Problem.time_blocks), after every phase's block
+        self.tf_copies: dict[str, np.ndarray] = {}
+        blocks = getattr(problem, "time_blocks", 1)
+        for ph in problem.phases:
+            if blocks > 1 and ph.tf[0] != ph.tf[1] \
+                    and meshes[ph.name].intervals >= TIME_BLOCK_INTERVALS * blocks:
+                self.tf_copies[ph.name] = np.arange(k, k + blocks - 1)
+                k += blocks - 1
         self.size = k
+
+    def tf_points(self, name: str) -> np.ndarray:
+        """Per collocation point of phase ``name`` the index in ``z`` of the final
+        time its defect and path rows read: ``tf`` itself, or its block's copy
+        (:attr:`Problem.time_blocks`: block ``b`` of ``K`` holds the intervals ``k``
+        with ``K k // intervals = b``; block 0 reads ``tf``)."""
+        s = self.phases[name]
+        copies = self.tf_copies.get(name)
+        if copies is None:
+            return np.full(s.mesh.points, s.tf)
+        mesh = s.mesh
+        block = (len(copies) + 1) * np.arange(mesh.intervals) // mesh.intervals
+        return np.concatenate([[s.tf], copies])[np.repeat(block, mesh.degrees)]
 
     def __getitem__(self, name: str) -> PhaseSlices:
         return self.phases[name]
@@ -195,6 +223,8 @@ class Layout:
             w[s.u] = np.broadcast_to(v["u"], (s.mesh.points, s.nu)).ravel()
             w[s.t0], w[s.tf] = v["t0"], v["tf"]
             w[s.p] = np.broadcast_to(v["p"], (s.np,))
+            if name in self.tf_copies:
+                w[self.tf_copies[name]] = v["tf"]
         return w
 
 
@@ -301,7 +331,8 @@ class Transcription:
                 j = s.p.start + i
                 lbw[j], ubw[j] = v.lower, v.upper
                 scale[j], shift[j] = _auto_scale(v.lower, v.upper, v.scale)
-            for j, box in ((s.t0, ph.t0), (s.tf, ph.tf)):
+            for j in (s.t0, s.tf, *lay.tf_copies.get(ph.name, [])):
+                box = ph.t0 if j == s.t0 else ph.tf
                 lbw[j], ubw[j] = box
                 scale[j], shift[j] = _auto_scale(*box, None)
         self.scale, self.shift = scale, shift
@@ -334,7 +365,10 @@ class Transcription:
             X, U = lay.x(w, ph.name), lay.u(w, ph.name)
             t0, tf, p = lay.t0(w, ph.name), lay.tf(w, ph.name), lay.p(w, ph.name)
             nodes = mesh.nodes()
-            tc = t0 + (tf - t0) * ca.DM(nodes[:-1]).T
+            copies = ph.name in lay.tf_copies
+            # the final time each point reads (a row; the one tf without copies)
+            tfp = w[lay.tf_points(ph.name).tolist()].T if copies else tf
+            tc = t0 + (tfp - t0) * ca.DM(nodes[:-1]).T
             F, G, Q = fun.map(n)(X[:, :n], U, p, tc)
             sx = scale[s.x][: s.nx]
             if defects == "integral":
@@ -344,9 +378,15 @@ class Transcription:
                 D, alpha = self._differentiation(mesh)
                 rate = ca.mtimes(F, ca.diag(alpha))
             lin = ca.mtimes(ca.diag(ca.DM(1.0 / sx)), ca.mtimes(X, D))
-            defect = lin - (tf - t0) * ca.mtimes(ca.diag(ca.DM(1.0 / sx)), rate)
+            dt = ca.repmat(tfp - t0, s.nx, 1) if copies else tf - t0
+            defect = lin - dt * ca.mtimes(ca.diag(ca.DM(1.0 / sx)), rate)
             add(f"{ph.name}.defects", defect, np.zeros(s.nx * n), np.zeros(s.nx * n), 1.0)
             linear[next(reversed(self.blocks))] = ca.vec(lin)
+            if copies:
+                ex = lay.tf_copies[ph.name]
+                add(f"{ph.name}.tf copies", z[ex.tolist()] - z[s.tf], np.zeros(ex.size),
+                    np.zeros(ex.size), 1.0)
+                linear[next(reversed(self.blocks))] = g[-1]
             row, path_rows = 0, []
             for c in paths:
                 m = c.lower.size
@@ -360,7 +400,11 @@ class Transcription:
                     _constraint_scale(np.array([ph.duration[0]]), np.array([ph.duration[1]]),
                                       None))
                 linear[next(reversed(self.blocks))] = g[-1]
-            quad = (tf - t0) * ca.mtimes(Q, ca.DM(mesh.quadrature_weights()))
+            if copies:
+                quad = ca.mtimes(Q * ca.repmat(tfp - t0, Q.size1(), 1),
+                                 ca.DM(mesh.quadrature_weights()))
+            else:
+                quad = (tf - t0) * ca.mtimes(Q, ca.DM(mesh.quadrature_weights()))
             ni = len(ph.integrals)
             last = mesh.degrees[-1]
             extrapolate = ca.DM(lgr.interpolation_matrix(lgr.lgr_points(last),
@@ -432,7 +476,8 @@ class Transcription:
         pi = np.arange(s.p.start, s.p.stop)
         one = np.concatenate([xi[0], ui[0] if s.nu else [], pi, [s.t0, s.tf]]).astype(int)
         return PointBlock(
-            fun, s.nx, s.nu, s.np, n, xi, ui, pi, s.t0, s.tf, scale[one], shift[one],
+            fun, s.nx, s.nu, s.np, n, xi, ui, pi, s.t0, self.layout.tf_points(ph.name),
+            scale[one], shift[one],
             mesh.nodes()[:-1], np.repeat(np.diff(mesh.breakpoints) / 2.0, mesh.degrees),
             mesh.quadrature_weights(), scale[s.x][: s.nx],
             np.concatenate([c.scale for c in paths]) if paths else np.zeros(0),

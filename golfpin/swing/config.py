@@ -197,6 +197,13 @@ class SwingConfig:
         the ABA in the defects the integral rows couple every point of an interval
         nonlinearly and cost more (37.0 against 27.5 s). :attr:`defect_form` is the
         resolved value.
+    time_blocks : int
+        Copies of the downswing's final time, one per block of the swing's intervals
+        (:attr:`golfpin.ocp.Problem.time_blocks`; 1: none). Default 8, by measurement
+        on the default problem (tenth session; README, Speed): the one free time's
+        column is dense in every KKT system, and MUMPS's analysis of each new mesh
+        took 0.4 s for it; with 8 copies the analyses take about a third and the
+        whole linear algebra about 1.2 s less, the same meshes and carry.
     expand : bool
         Expand the NLP to SX, or keep it MX (default; the MX NLP builds much faster
         and, with the compiled point functions, solves faster: the explicit form
@@ -247,6 +254,7 @@ class SwingConfig:
     flight_degree: int = 5
     implicit: bool = True
     defects: str | None = None
+    time_blocks: int = 8
     expand: bool = False
     refinement: Refinement = field(default=SWING_REFINEMENT)
     ipopt: Ipopt = field(default=SWING_IPOPT)
@@ -299,7 +307,8 @@ class SwingConfig:
         except SpecError as exc:
             raise SpecError("swing.law", self.law, exc.allowed) from None
         for name, lo, hi in (("swing_intervals", 1, 200), ("swing_degree", 1, 20),
-                             ("flight_intervals", 1, 200), ("flight_degree", 1, 20)):
+                             ("flight_intervals", 1, 200), ("flight_degree", 1, 20),
+                             ("time_blocks", 1, 64)):
             s(self, name, check_int(f"swing.{name}", getattr(self, name), lo, hi))
         for name in ("implicit", "expand"):
             if not isinstance(getattr(self, name), bool):

@@ -293,7 +293,8 @@ class SwingProblem:
         fl = flight_function(self.flight_params)
         flight.dynamics(lambda x, u, p, t: fl(x))
 
-        problem = Problem([swing, flight], objective_scale=1.0 / 200.0**2)
+        problem = Problem([swing, flight], objective_scale=1.0 / 200.0**2,
+                          time_blocks=cfg.time_blocks)
         launch = self.launch_function()
         radius = self.ball.radius
 
