@@ -202,8 +202,9 @@ class SwingConfig:
         (:attr:`golfpin.ocp.Problem.time_blocks`; 1: none). Default 8, by measurement
         on the default problem (tenth session; README, Speed): the one free time's
         column is dense in every KKT system, and MUMPS's analysis of each new mesh
-        took 0.4 s for it; with 8 copies the analyses take about a third and the
-        whole linear algebra about 1.2 s less, the same meshes and carry.
+        took 0.4 s for it; with 8 copies the analyses take 0.75 to 0.82 s against
+        2.07 to 2.25 s in all and the whole run 0.4 to 1.3 s less (alternated), the
+        same meshes and carry to 1e-15; the first problem 30.7 against 36.8 s.
     expand : bool
         Expand the NLP to SX, or keep it MX (default; the MX NLP builds much faster
         and, with the compiled point functions, solves faster: the explicit form
