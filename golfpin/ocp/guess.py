@@ -210,6 +210,11 @@ def multiplier_guess(old: Transcription, lam_z: np.ndarray, lam_g: np.ndarray,
             lz[b.u] = _per_point(lam_z[a.u], a.mesh, b.mesh, b.nu).ravel()
         lz[b.t0], lz[b.tf] = lam_z[a.t0], lam_z[a.tf]
         lz[b.p] = lam_z[a.p]
+        # the final time's copies (Problem.time_blocks): theirs where both meshes have
+        # as many, else tf's
+        ca_, cb = old.layout.tf_copies.get(name), new.layout.tf_copies.get(name)
+        if cb is not None:
+            lz[cb] = lam_z[ca_] if ca_ is not None and ca_.size == cb.size else lam_z[a.tf]
     lg = np.zeros(new.lbg.size)
     for block, sb in new.blocks.items():
         sa = old.blocks.get(block)

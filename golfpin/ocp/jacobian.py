@@ -10,11 +10,13 @@ one of:
   interval with the weights ``-M[k, j] / S_x`` (``M = diag(h/2)`` for differential
   defects, ``(diag(h/2) A)^T`` for integral ones);
 - a path constraint ``g(y_k) / S_c`` at one point;
-- a phase's duration (linear);
+- a phase's duration, or a copy of its final time tied to ``tf``
+  (:attr:`golfpin.ocp.Problem.time_blocks`; linear);
 - an event, a function of the endpoint variables only.
 
 So the Jacobian is a constant, plus the mapped per-point Jacobian of
-``[(tf - t0) f; g]`` with respect to ``y_k = (x_k, u_k, p, t0, tf)`` (scaled),
+``[(tf - t0) f; g]`` with respect to ``y_k = (x_k, u_k, p, t0, tf)`` (scaled; ``tf``
+the copy point ``k`` reads),
 scattered with those weights, plus the events' Jacobian (differentiated once a problem,
 :mod:`golfpin.ocp.endpoints`). The per-point
 Jacobian is built once per phase from the point function's SX source and compiled on

@@ -573,14 +573,15 @@ class Problem:
     objective_scale : float
         The NLP minimises ``objective / objective_scale`` (default 1).
     time_blocks : int
-        Copies of a free final time per phase (default 1: none). With ``K > 1`` the
-        transcription gives each of ``K`` consecutive blocks of a phase's intervals
-        its own copy of ``tf``, equal to it by a linear constraint, where the phase
-        has a free final time and at least ``K`` intervals: otherwise every defect
-        row holds the one ``tf``, a dense column of the KKT matrix that makes
-        MUMPS's approximate-minimum-fill analysis of each new mesh cost
-        ``O(rows x points)`` (:mod:`golfpin.ocp.transcription`). The NLP's optimum
-        is the same.
+        Blocks of a phase's intervals that read their own final time (default 1:
+        all read ``tf``). With ``K > 1``, where a phase has a free final time and a
+        mesh of at least ``TIME_BLOCK_INTERVALS * K`` intervals, the transcription
+        cuts them into ``K`` consecutive blocks; block 0 reads ``tf``, each other
+        its own copy, tied to ``tf`` by a linear row (``K - 1`` copies and rows).
+        Otherwise every defect row holds the one ``tf``, a dense column of the KKT
+        matrix that makes MUMPS's approximate-minimum-fill analysis of each new mesh
+        cost ``O(rows x points)`` (:mod:`golfpin.ocp.transcription`). The NLP's
+        optimum is the same.
     """
 
     def __init__(self, phases: Sequence[Phase], mayer: Callable | None = None,

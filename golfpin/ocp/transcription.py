@@ -25,6 +25,12 @@ matrix ``A_k = D_k[:, 1:]^-1`` (its last row is the quadrature weights): the sam
 equations, each interval's rows multiplied by ``A_k`` (Garg et al. 2010), so the same
 optimum on a mesh; their multipliers are ``lam_int = lam_diff D_k[:, 1:]``. Integrals
 are ``(tf - t0) sum_k h_k / 2 sum_j w_j g_kj``.
+
+With :attr:`Problem.time_blocks` ``K > 1`` a phase's free final time has ``K - 1``
+copies, placed after every phase's block of ``z``, each tied to ``tf`` by a linear
+row (block ``"<phase>.tf copies"``): the points of block ``b`` of the intervals read
+copy ``b`` (block 0 ``tf`` itself) in their defects, time and integrand, so no
+column of the KKT matrix holds every defect row (:meth:`Layout.tf_points`).
 """
 
 from __future__ import annotations
@@ -61,8 +67,8 @@ __all__ = ["DEFECT_FORMS", "Layout", "NLPResult", "PhaseSlices", "Transcription"
 #: A phase's final time gets its copies (Problem.time_blocks) only on a mesh with at
 #: least this many intervals a block: on the swing's first mesh (30 intervals, 8
 #: blocks) the copies made each factorisation about 1.5x dearer (22 against 14.5 ms
-#: an iteration) for an analysis that costs 0.03 s there; from 72 intervals on they
-#: save more in the analysis than they cost (README, Speed).
+#: an iteration) for an analysis that costs 0.03 s there; on its refined meshes (72
+#: intervals and more) they save more in the analysis than they cost (README, Speed).
 TIME_BLOCK_INTERVALS = 4
 
 #: The forms of the defect constraints (module docstring).
@@ -158,7 +164,7 @@ class Layout:
             k = p.stop
         # the final time's copies (Problem.time_blocks), after every phase's block
         self.tf_copies: dict[str, np.ndarray] = {}
-        blocks = getattr(problem, "time_blocks", 1)
+        blocks = problem.time_blocks
         for ph in problem.phases:
             if blocks > 1 and ph.tf[0] != ph.tf[1] \
                     and meshes[ph.name].intervals >= TIME_BLOCK_INTERVALS * blocks:
@@ -331,6 +337,9 @@ class Transcription:
                 j = s.p.start + i
                 lbw[j], ubw[j] = v.lower, v.upper
                 scale[j], shift[j] = _auto_scale(v.lower, v.upper, v.scale)
+            # the copies of tf take its bounds and its scale: the per-point Hessian
+            # and Jacobian, compiled once from a mesh without copies, scale every
+            # point's final time as tf's
             for j in (s.t0, s.tf, *lay.tf_copies.get(ph.name, [])):
                 box = ph.t0 if j == s.t0 else ph.tf
                 lbw[j], ubw[j] = box

@@ -198,11 +198,13 @@ class SwingConfig:
         nonlinearly and cost more (37.0 against 27.5 s). :attr:`defect_form` is the
         resolved value.
     time_blocks : int
-        Copies of the downswing's final time, one per block of the swing's intervals
-        (:attr:`golfpin.ocp.Problem.time_blocks`; 1: none). Default 8, by measurement
-        on the default problem (tenth session; README, Speed): the one free time's
-        column is dense in every KKT system, and MUMPS's analysis of each new mesh
-        took 0.4 s for it; with 8 copies the analyses take 0.75 to 0.82 s against
+        Blocks of the swing's intervals that read their own copy of the downswing's
+        final time (:attr:`golfpin.ocp.Problem.time_blocks`; 1: none; ``K`` blocks,
+        ``K - 1`` copies, on meshes of at least 4 intervals a block, so on the refined
+        meshes). Default 8, by measurement on the default problem (tenth session;
+        README, Speed): the one free time's column is dense in every KKT system, and
+        MUMPS's analysis of each new mesh took 0.4 s for it; with 8 blocks the
+        analyses take 0.75 to 0.82 s against
         2.07 to 2.25 s in all and the whole run 0.4 to 1.3 s less (alternated), the
         same meshes and carry to 1e-15; the first problem 30.7 against 36.8 s.
     expand : bool

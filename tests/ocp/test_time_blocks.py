@@ -5,7 +5,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from golfpin.ocp import LGR, Mesh, ProblemError, Transcription
+from golfpin.ocp import LGR, Mesh, ProblemError, Refinement, Transcription
 from golfpin.ocp import examples as P
 from golfpin.ocp.transcription import TIME_BLOCK_INTERVALS
 
@@ -78,6 +78,42 @@ def test_copies_give_the_same_optimum(name):
     a, b = plain[name], copied[name]
     assert b.tf == pytest.approx(a.tf, rel=1e-10)
     np.testing.assert_allclose(b.state_matrix, a.state_matrix, rtol=0, atol=1e-8)
+
+
+def test_refinement_across_the_threshold_keeps_the_optimum():
+    """The brachistochrone from 6 intervals (no copies with 2 blocks: fewer than 8
+    intervals), split by refinement (at most 4 points an interval) into 18, 37 and 38,
+    so with copies, warm multipliers and all: the optimum of the run without copies
+    and the published one (dymos: 1.8016)."""
+    sols = []
+    for blocks in (1, 2):
+        prob = P.brachistochrone(LGR(intervals=6, degree=3))
+        prob.time_blocks = blocks
+        sols.append(prob.solve(verbose=False, compiler=False,
+                               refinement=Refinement(tolerance=1e-7, max_degree=4)))
+    plain, copied = sols
+    assert plain.mesh_converged and copied.mesh_converged
+    assert max(m.intervals["brachistochrone"] for m in copied.mesh_history) >= 8
+    assert copied.objective == pytest.approx(plain.objective, rel=1e-7)
+    assert copied.objective == pytest.approx(P.KNOWN["brachistochrone"][0], rel=1e-4)
+
+
+def test_multipliers_on_the_same_mesh_with_copies_are_the_identity():
+    """``multiplier_guess`` onto the same mesh returns the solved multipliers, the
+    copies' bounds and tying rows included."""
+    from golfpin.ocp.guess import initial_guess, multiplier_guess
+
+    prob = P.brachistochrone()
+    prob.time_blocks = 2
+    meshes = _meshes(prob, 8)
+    tr = Transcription(prob, meshes)
+    assert tr.layout.tf_copies
+    ph = prob.phases[0]
+    res = tr.run(tr.layout.pack({ph.name: initial_guess(ph, meshes[ph.name])}))
+    assert res.success
+    lz, lg = multiplier_guess(tr, res.lam_z, res.lam_g, Transcription(prob, meshes))
+    np.testing.assert_allclose(lz, res.lam_z, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(lg, res.lam_g, rtol=1e-12, atol=1e-14)
 
 
 @pytest.mark.parametrize("bad", [0, -2, 1.5, True, "8"])
