@@ -10,6 +10,7 @@ import pytest
 from golfpin.ocp import Compiler, Refinement
 from golfpin.ocp import examples as P
 from golfpin.ocp.compiled import compile_function
+from tests.helpers import assert_assembled_derivatives_equal_casadis
 
 needs_cc = pytest.mark.skipif(Compiler().compiler() is None, reason="no C compiler")
 
@@ -309,17 +310,7 @@ def test_endpoint_derivatives_built_once_hold_on_another_mesh(name):
                       (*[3] * m.intervals, m.degrees[-1] + 1)) for n, m in first.items()}
     tr = Transcription(prob, second)
     assert endpoint_derivatives(prob) is built
-    rng = np.random.default_rng(1)
-    z = rng.uniform(0.1, 0.4, tr.layout.size)
-    lam = rng.normal(size=tr.lbg.size)
-    ref_h = ca.nlpsol("s", "ipopt", tr.nlp, {"print_time": False}).get_function("nlp_hess_l")
-    a = np.asarray(ca.densify(ref_h(z, [], 0.7, lam)))
-    b = np.asarray(ca.densify(tr.hessian(z, [], 0.7, lam)))
-    np.testing.assert_allclose(b, a, rtol=0, atol=1e-12 * max(1.0, np.max(np.abs(a))))
-    ref_j = ca.Function("r", [tr.nlp["x"]], [ca.jacobian(tr.nlp["g"], tr.nlp["x"])])
-    a = np.asarray(ca.densify(ref_j(z)))
-    b = np.asarray(ca.densify(tr.jacobian(z, [])[1]))
-    np.testing.assert_allclose(b, a, rtol=0, atol=1e-13 * max(1.0, np.max(np.abs(a))))
+    assert_assembled_derivatives_equal_casadis(tr)
     ph = prob.phases[0]
     prob.event(lambda ep: ep[ph.name].tf - ep[ph.name].t0, -1e9, 1e9, name="extra")
     assert endpoint_derivatives(prob) is not built

@@ -1,13 +1,13 @@
 """Copies of a free final time per block of intervals (Problem.time_blocks): the same
 NLP solution, and the assembled derivatives still equal CasADi's."""
 
-import casadi as ca
 import numpy as np
 import pytest
 
 from golfpin.ocp import LGR, Mesh, ProblemError, Refinement, Transcription
 from golfpin.ocp import examples as P
 from golfpin.ocp.transcription import TIME_BLOCK_INTERVALS
+from tests.helpers import assert_assembled_derivatives_equal_casadis
 
 #: the example problems with a free final time, and one with a fixed one
 FREE = ["brachistochrone", "moon_lander", "throw", "two_phase"]
@@ -50,18 +50,7 @@ def test_assembled_derivatives_with_copies_equal_casadis(name, defects):
     assert tr.layout.tf_copies
     if tr.hessian is None:
         pytest.skip("named integrals: CasADi's derivatives are used")
-    rng = np.random.default_rng(1)
-    z = rng.uniform(0.1, 0.4, tr.layout.size)
-    lam = rng.normal(size=tr.lbg.size)
-    ref = ca.nlpsol("s", "ipopt", tr.nlp, {"print_time": False}).get_function("nlp_hess_l")
-    a = np.asarray(ca.densify(ref(z, [], 0.7, lam)))
-    b = np.asarray(ca.densify(tr.hessian(z, [], 0.7, lam)))
-    np.testing.assert_allclose(b, a, rtol=0, atol=1e-12 * max(1.0, np.max(np.abs(a))))
-    jref = ca.Function("j", [tr.nlp["x"]], [ca.jacobian(tr.nlp["g"], tr.nlp["x"])])(z)
-    _, jac = tr.jacobian(z, [])
-    a, b = np.asarray(ca.densify(jref)), np.asarray(ca.densify(jac))
-    np.testing.assert_allclose(b, a, rtol=0, atol=1e-13 * max(1.0, np.max(np.abs(a))))
-
+    assert_assembled_derivatives_equal_casadis(tr)
 
 @pytest.mark.parametrize("name", ["brachistochrone", "moon_lander"])
 def test_copies_give_the_same_optimum(name):
