@@ -212,9 +212,9 @@ def multiplier_guess(old: Transcription, lam_z: np.ndarray, lam_g: np.ndarray,
         lz[b.p] = lam_z[a.p]
         # the final time's copies (Problem.time_blocks): theirs where both meshes have
         # as many, else tf's
-        ca_, cb = old.layout.tf_copies.get(name), new.layout.tf_copies.get(name)
-        if cb is not None:
-            lz[cb] = lam_z[ca_] if ca_ is not None and ca_.size == cb.size else lam_z[a.tf]
+        was, now = old.layout.tf_copies.get(name), new.layout.tf_copies.get(name)
+        if now is not None:
+            lz[now] = lam_z[was] if was is not None and was.size == now.size else lam_z[a.tf]
     lg = np.zeros(new.lbg.size)
     for block, sb in new.blocks.items():
         sa = old.blocks.get(block)

@@ -32,8 +32,9 @@ the mesh is nearly converged a round refines a few intervals just over the
 tolerance, and aimed at the tolerance itself (``m = 1``) about half of them land just
 over it again, each time for a whole new NLP solve that costs about the same whatever
 it adds. A round that would add at most ``small_round`` of the mesh's points is
-therefore recomputed with ``m = min(margin, small_margin)``. Off in :class:`Refinement` (the rule
-as published); the swing's refinement uses 2 % and 0.3 (README, Speed).
+therefore recomputed with ``m = min(margin, small_margin)``. Off in
+:class:`Refinement` (the rule as published); the swing's refinement uses 2 % and 0.3
+(README, Speed).
 
 References
 ----------

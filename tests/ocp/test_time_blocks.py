@@ -9,7 +9,7 @@ from golfpin.ocp import examples as P
 from golfpin.ocp.transcription import TIME_BLOCK_INTERVALS
 from tests.helpers import assert_assembled_derivatives_equal_casadis
 
-#: the example problems with a free final time, and one with a fixed one
+#: the example problems with a free final time
 FREE = ["brachistochrone", "moon_lander", "throw", "two_phase"]
 
 
