@@ -299,6 +299,33 @@ class TorqueGenerators:
         """Rate-of-torque-development bounds, N m/s."""
         return np.array([g.rtd for g in self])
 
+    def torques(self, T_pre, w, *, two_way: bool = False) -> np.ndarray:
+        """Net torques (N m) of all four generators at once (numpy): activations
+        ``T_pre`` and joint speeds ``w`` in joint order; element ``k`` is
+        ``TorqueGenerator.torque`` of generator ``k``, by the same formulas on arrays
+        of the generators' constants (one call instead of four in a right-hand side
+        that an integrator calls thousands of times)."""
+        stacked = self.__dict__.get("_stacked")
+        if stacked is None:
+            stacked = _Stacked(tuple(self))
+            object.__setattr__(self, "_stacked", stacked)
+        return stacked.torque(np.asarray(T_pre, dtype=float), np.asarray(w, dtype=float),
+                              two_way=two_way)
+
+
+class _Stacked:
+    """The constants of several generators as arrays (``w_floor`` and ``w_start``
+    computed once), with :class:`TorqueGenerator`'s own ``ratio`` and ``torque``: they
+    use only these fields and numpy's elementwise operations, so each element is what
+    the generator alone gives."""
+
+    ratio = TorqueGenerator.ratio
+    torque = TorqueGenerator.torque
+
+    def __init__(self, gens: tuple[TorqueGenerator, ...]):
+        for f in ("w_max", "gamma", "conc_ceiling", "sign_width", "w_floor", "w_start"):
+            setattr(self, f, np.array([getattr(g, f) for g in gens], dtype=float))
+
 
 # ---------------------------------------------------------------------------- dynamics
 def _fn(name, inputs: dict, outputs: dict) -> ca.Function:

@@ -217,6 +217,19 @@ def test_hill_continuation_is_c2_monotone_and_bounded(gen):
     assert np.all(vals[:, 0] <= gen.ecc_plateau) and np.all(vals[:, 0] >= ceil)
 
 
+@pytest.mark.parametrize("two_way", [False, True])
+def test_all_generators_at_once_are_each_generators_own_law(two_way):
+    """``TorqueGenerators.torques`` (one numpy call for the four joints, used by the
+    re-simulation) is each generator's own ``torque``, element for element, over the
+    eccentric continuation, Eq. 7's range and the concentric ceiling."""
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        w, T_pre = rng.uniform(-100, 100, 4), rng.uniform(-200, 200, 4)
+        each = np.array([g.torque(T, wk, two_way=two_way)
+                         for g, T, wk in zip(PAPER, T_pre, w, strict=True)])
+        np.testing.assert_array_equal(PAPER.torques(T_pre, w, two_way=two_way), each)
+
+
 def test_hill_function_scales_t_pre_per_joint(dyn):
     rng = np.random.default_rng(4)
     for _ in range(20):

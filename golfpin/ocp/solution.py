@@ -8,6 +8,8 @@ control at the phase's final node (not collocated in LGR) by extrapolation.
 
 from __future__ import annotations
 
+import bisect
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -16,7 +18,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from golfpin.ocp import lgr
-from golfpin.ocp.mesh import Mesh, MeshIteration
+from golfpin.ocp.mesh import BREAKPOINT_SNAP, Mesh, MeshIteration
 from golfpin.ocp.problem import Group, Phase, ProblemError, Var
 
 __all__ = ["PhaseResimulation", "PhaseSolution", "Resimulation", "Solution"]
@@ -152,6 +154,50 @@ class PhaseSolution:
         out = np.asarray(f.map(t.size)(X.T, U.T, P, t.reshape(1, -1))).T
         return out.ravel() if out.shape[1] == 1 else out
 
+    def evaluator(self, what) -> Callable[[float], np.ndarray | float]:
+        """``f(t)``: a state or control (name, handle or Group) at one time ``t`` (s).
+
+        The same collocation polynomials as :meth:`sample` (barycentric form, the same
+        interval for a time on a breakpoint, extrapolation outside ``[t0, tf]``), set
+        up once per interval, so that a right-hand side that an integrator calls
+        thousands of times reads it in microseconds (``sample(what, [t])`` sets up
+        the mesh's interpolation on every call: about 0.2 ms). Returns a float for a
+        single variable, an array in the group's order otherwise.
+        """
+        h = self._phase.handle(what)
+        if h.kind not in ("state", "control"):
+            raise ProblemError(f"phase {self.name!r}: evaluator() reads states and "
+                               f"controls, not the {h.kind} {what!r}")
+        return self._evaluator(h.kind == "control", list(h.indices), isinstance(h, Var))
+
+    def _evaluator(self, controls: bool, cols: list[int], single: bool):
+        """:meth:`evaluator` of the state (or control) columns ``cols``."""
+        values = self.control_matrix if controls else self.state_matrix
+        mesh, off = self.mesh, self.mesh.offsets
+        support = [lgr.lgr_points(n) if controls else lgr.support_points(n)
+                   for n in mesh.degrees]
+        weights = [lgr.barycentric_weights(x) for x in support]
+        pieces = [values[off[k]: off[k] + mesh.degrees[k] + (0 if controls else 1)][:, cols]
+                  for k in range(mesh.intervals)]
+        breaks = list(mesh.breakpoints)
+        dt, t0 = self.tf - self.t0, self.t0
+
+        def at(t: float):
+            s = 0.0 if dt == 0 else (float(t) - t0) / dt
+            k = min(max(bisect.bisect_right(breaks, s + BREAKPOINT_SNAP) - 1, 0),
+                    len(pieces) - 1)
+            a, b = breaks[k], breaks[k + 1]
+            d = (2.0 * (s - a) / (b - a) - 1.0) - support[k]
+            hit = d == 0.0
+            if hit.any():
+                out = pieces[k][hit.argmax()]
+            else:
+                w = weights[k] / d
+                out = (w / w.sum()) @ pieces[k]
+            return float(out[0]) if single else out
+
+        return at
+
     def _function_of(self, fun) -> ca.Function:
         if isinstance(fun, ca.Function):
             return fun
@@ -181,10 +227,10 @@ class PhaseSolution:
         f = self.function
         nx = len(self.state_names)
         p = self.parameter_vector
+        u_at = self._evaluator(True, list(range(len(self.control_names))), False)
 
         def rhs(t, x):
-            u = self.control_at(np.array([t]))[0]
-            return np.asarray(f(x, u, p, t)[0]).ravel()
+            return np.asarray(f(x, u_at(t), p, t)[0]).ravel()
 
         if self.tf == self.t0:
             xs = np.tile(self.state_matrix[0], (self.time.size, 1))

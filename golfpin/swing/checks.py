@@ -25,7 +25,7 @@ def numeric_rhs(problem, activation):
     data = model.createData()
     nq = problem.nq
     gidx = gm.golfer_v_idx
-    gens = list(problem.dyn.generators)
+    gens = problem.dyn.generators
     two_way = problem.dyn.two_way
     passive = gm.end_range_joints() if problem.dyn.passive else []
 
@@ -33,8 +33,7 @@ def numeric_rhs(problem, activation):
         q, v = y[:nq], y[nq:]
         T_pre = activation(t)
         tau = -gm.stiffness * q - gm.damping * v
-        for k, g in enumerate(gens):
-            tau[gidx[k]] += float(g.torque(T_pre[k], v[gidx[k]], two_way=two_way))
+        tau[gidx] += gens.torques(T_pre, v[gidx], two_way=two_way)
         for _, i, er, lo, hi in passive:
             tau[i] += er.torque(q[i], lo, hi)
         a = pin.aba(model, data, q, v, tau)
@@ -53,8 +52,10 @@ def resimulate_swing(problem, solution) -> dict:
     """
     sw, sv, nq = solution["swing"], problem.vars, problem.nq
 
+    T = sw.evaluator(sv.T)
+
     def activation(t):
-        return sw.sample(sv.T, [min(max(t, sw.t0), sw.tf)])[0]
+        return T(min(max(t, sw.t0), sw.tf))
 
     rhs = RESIMULATION_BUDGET.wrap(numeric_rhs(problem, activation))
     x0 = np.concatenate([sv.q.of(sw.state_matrix[0]), sv.v.of(sw.state_matrix[0])])

@@ -149,6 +149,42 @@ def test_value_interpolates_with_collocation_polynomials():
         sol.value("z", 0.5)
 
 
+def test_evaluator_is_the_collocation_polynomial_at_one_time():
+    """The rest-to-rest transfer (x = 3t^2 - 2t^3, v = 6t - 6t^2, u = 6 - 12t; LGR exact)
+    on uneven intervals: the one-time evaluator gives the analytic values, and what
+    ``sample`` gives at random times, at every node, on every breakpoint (the interval
+    that starts there) and outside [t0, tf] (extrapolated)."""
+    ph = Phase("move", LGR(intervals=3, degree=[3, 5, 4], breakpoints=[0.0, 0.2, 0.7, 1.0]))
+    x = ph.state("x", initial=0.0, final=1.0)
+    v = ph.state("v", initial=0.0, final=0.0)
+    u = ph.control("u")
+    ph.time(initial=0.0, final=1.0)
+    ph.dynamics(lambda X, U, p, t: ca.vertcat(v.of(X), u.of(U)))
+    ph.lagrange(lambda X, U, p, t: u.of(U) ** 2)
+    sol = Problem([ph]).solve(verbose=False)
+    assert sol.success
+    ms = sol["move"]
+    pair, fx, fu = ms.evaluator(ph.group([v, x])), ms.evaluator("x"), ms.evaluator(u)
+    rng = np.random.default_rng(3)
+    times = np.concatenate([rng.uniform(0.0, 1.0, 50), ms.time, [0.2, 0.7, 1.0, -0.1, 1.2]])
+    for t in times:
+        if 0.0 <= t <= 1.0:
+            assert fx(t) == pytest.approx(3 * t**2 - 2 * t**3, abs=1e-9)
+            assert fu(t) == pytest.approx(6 - 12 * t, abs=1e-7)
+        assert isinstance(fx(t), float)
+        np.testing.assert_allclose(pair(t), ms.sample(ph.group([v, x]), [t])[0],
+                                   rtol=1e-14, atol=1e-15)
+        assert fu(t) == pytest.approx(float(ms.sample(u, [t])[0]), rel=1e-14, abs=1e-14)
+    ph2 = Phase("k", LGR(1, 2))
+    ph2.state("y", initial=0.0)
+    ph2.parameter("k", -1.0, 1.0)
+    ph2.time(0.0, 1.0)
+    ph2.dynamics(lambda X, U, p, t: p)
+    s2 = Problem([ph2], mayer=lambda ep: ep["k"].parameter("k") ** 2).solve(verbose=False)
+    with pytest.raises(ProblemError, match="reads states and controls"):
+        s2["k"].evaluator("k")
+
+
 def test_parameters_and_event_bounds():
     """x' = p, x(0) = 0, min (p - 3)^2 with the event window 0.5 <= x(1) <= 2 -> p = 2."""
     ph = Phase("par", LGR(2, 2))
