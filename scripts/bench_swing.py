@@ -265,6 +265,8 @@ def main() -> None:
                     "initial mesh of this many swing intervals")
     ap.add_argument("--no-analysis", action="store_true",
                     help="leave Ipopt silent (no timing statistics, so no analysis column)")
+    ap.add_argument("--urdf", type=Path, default=None,
+                    help="golfer URDF (default the default golfer; e.g. from golfpin model)")
     ap.add_argument("--verbose", action="store_true")
     args = ap.parse_args()
     for flag, given in (("--option", args.option), ("--warm-option", args.warm_option),
@@ -273,7 +275,7 @@ def main() -> None:
             if "=" not in text or not text.split("=", 1)[0]:
                 ap.error(f"{flag} {text!r}: expected NAME=VALUE (an Ipopt option)")
     tic = time.perf_counter()
-    gm = load_model()
+    gm = load_model(args.urdf)
     config = SwingConfig.from_toml(args.config) if args.config else SwingConfig()
     if args.set:
         fields = tomllib.loads("\n".join(args.set))
@@ -310,7 +312,8 @@ def main() -> None:
                       "config": args.set, "margin": args.margin, "decay": args.decay,
                       "warm_multipliers": not args.no_warm_multipliers,
                       "blas_threads": args.threads or None},
-           "config": config.to_dict(), "model_load_s": load, "runs": runs}
+           "config": config.to_dict(), "urdf": str(args.urdf) if args.urdf else None,
+           "model_load_s": load, "runs": runs}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(out, indent=1, default=float))
     print(f"wrote {args.out}")

@@ -51,3 +51,39 @@ def test_compiled_and_uncompiled_swing_nlps_agree(coarse, tmp_path):
     for ph in sols[0].phases:
         np.testing.assert_allclose(sols[0][ph].state_matrix, sols[1][ph].state_matrix,
                                    rtol=1e-8, atol=1e-10)
+
+
+def _swing_point_functions(gm):
+    """The swing phase's point function and per-point Hessian (SX), as compiled."""
+    from golfpin.ocp.hessian import point_hessian
+
+    ocp = SwingProblem(gm, SwingConfig(swing_intervals=4, flight_intervals=2)).build()
+    sources = {ph.name: ph.point_function() for ph in ocp.phases}
+    probe = Transcription(ocp, {ph.name: ph.method.mesh() for ph in ocp.phases},
+                          functions=sources, assembled_hessian=False)
+    point = sources["swing"][0]
+    return point, point_hessian(probe.point_blocks["swing"], point)
+
+
+def test_the_swings_functions_with_constants_as_an_input_are_exact_and_shared():
+    """The swing's point function and per-point Hessian with their constants lifted to
+    an input compute the same numbers bit for bit, and a taller golfer (other
+    lengths, masses, inertias) has the same lifted C source: one library serves
+    both."""
+    from golfpin.anthropometry import GolferSpec
+    from golfpin.club import ClubSpec
+    from golfpin.ocp.compiled import _source, lift_constants
+    from golfpin.urdf import build_urdf
+
+    default = _swing_point_functions(load_model())
+    tall = _swing_point_functions(load_model(text=build_urdf(GolferSpec(height=1.80),
+                                                             ClubSpec())))
+    rng = np.random.default_rng(8)
+    for f, g in zip(default, tall, strict=True):
+        lf, lg = lift_constants(f), lift_constants(g)
+        assert _source(lf[0], False) == _source(lg[0], False)
+        assert not np.array_equal(lf[1], lg[1])
+        for _ in range(5):
+            args = [rng.uniform(-1, 1, f.size_in(i)) for i in range(f.n_in())]
+            for got, want in zip(lf[0].call([*args, lf[1]]), f.call(args), strict=True):
+                np.testing.assert_array_equal(np.asarray(got), np.asarray(want))

@@ -23,9 +23,32 @@ differentiation asks an external function for, by CasADi's naming convention:
 ``casadi.external`` loads the library; the NLP over any mesh is MX over
 ``Function.map`` of it, so a new mesh compiles nothing.
 
+Constants as an input (:attr:`Compiler.parametric`, default): before the code is
+generated, every numeric constant of the SX function (the model's masses, lengths,
+inertias, stiffnesses, torque-generator constants, and the formulas' own numbers)
+becomes an entry of one extra, last input, the graph rebuilt from the function's
+instruction list with the same operations on the same operands
+(:func:`lift_constants`), so that it computes the same values bit for bit. The C
+source then depends on the model's structure, not its numbers: a sweep's designs and
+a new golfer or club reuse the libraries compiled for the first one (a design whose
+numbers make CasADi simplify differently, e.g. a constant that is exactly 0 or 1 or
+equal to another, generates other source and gets its own library; over five
+golfers and clubs the swing's point function and per-point Hessian were one library
+each, its error-estimate function three and its per-point Jacobian two). The function
+handed to the NLP binds the input to this model's values; :func:`mapped` maps it
+over the points with them passed once, not copied for every point. Measured on the
+default swing: a new design's compiling and loading 0.9 to 1.0 s against 3.9 to
+4.4 s (1.5 against 6 to 7 s of CPU), the per-point Hessian 5 to 9 % slower a call
+than with its constants in the code (README, Speed).
+
 The cache is keyed by the SHA-256 of the generated C source, the compiler command
-and flags and the CasADi version: a changed model (URDF, configuration) generates
-different source, so a different library. Libraries are written to a temporary
+and flags and the CasADi version. With constants as an input the source is that of
+the lifted function; a small index file per exact function
+(``<name>-<key of its own source>.constants.json``: the library's key and the
+constants) lets a later run of the same model skip the lifting; an index that cannot
+be read, or that names a missing library, is ignored (the constants are lifted
+again), and every loaded library is checked against the original function at one
+point before use. Libraries are written to a temporary
 file and renamed into place (atomic), with a checksum written next to them the same
 way; a library whose checksum does not match (truncated, half-written, corrupt) is
 rebuilt, never loaded. Two processes compiling the same function write identical
@@ -36,6 +59,7 @@ compiler the uncompiled function is used, with a one-line notice.
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import shutil
 import subprocess
@@ -49,7 +73,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-__all__ = ["Compiled", "Compiler", "compile_function", "default_cache_dir"]
+__all__ = ["Compiled", "Compiler", "compile_function", "default_cache_dir",
+           "external_of", "lift_constants", "mapped"]
 
 CACHE_ENV = "GOLFPIN_CACHE_DIR"
 _SUFFIX = {"darwin": ".dylib", "win32": ".dll"}.get(sys.platform, ".so")
@@ -85,12 +110,17 @@ class Compiler:
         Compiler flags. ``-O1`` (default): the Hessian kernel of the swing runs
         within 1 % of ``-O2`` and compiles in about 60 % of the time (measured:
         5 s against 8 s; ``-O0`` compiles in 1 s but runs 1.8x slower).
+    parametric : bool
+        Compile a function's numeric constants as an input (default True; module
+        docstring): a model that differs only in its numbers (a taller golfer, a
+        heavier head, other torque generators) reuses the library.
     """
 
     enabled: bool = True
     cache_dir: str | Path | None = None
     command: str | None = None
     flags: tuple[str, ...] = ("-O1",)
+    parametric: bool = True
 
     def directory(self) -> Path:
         """The cache directory (not created)."""
@@ -125,6 +155,89 @@ class Compiled:
     seconds: float
     path: Path | None = None
     message: str = ""
+
+
+def lift_constants(fun: ca.Function) -> tuple[ca.Function, np.ndarray] | None:
+    """``(f, values)``: the SX function ``fun`` with its numeric constants as one extra,
+    last input (``f(*inputs, values)`` equals ``fun(*inputs)`` bit for bit), or None if
+    ``fun`` is not an SX function of unary and binary operations only.
+
+    The graph is rebuilt from ``fun``'s instruction list (inputs, constants, the
+    operation of each instruction on its operands' registers, outputs): the same
+    operations on the same operands, each constant instruction replaced by its entry
+    of the new input. (One entry a constant: one a use made the swing's per-point
+    Hessian read 3126 entries instead of 208 and run 1.7x slower.)
+    """
+    if not fun.is_a("SXFunction"):
+        return None
+    n = fun.n_instructions()
+    ops = [fun.instruction_id(k) for k in range(n)]
+    values = np.array([fun.instruction_constant(k) for k in range(n) if ops[k] == ca.OP_CONST],
+                      dtype=float)
+    c = ca.SX.sym("c", values.size)
+    ins = [ca.SX.sym(fun.name_in(i), fun.sparsity_in(i)) for i in range(fun.n_in())]
+    in_nz = [[x.nz[j] for j in range(x.nnz())] for x in ins]
+    out_nz = [[ca.SX(0)] * fun.nnz_out(i) for i in range(fun.n_out())]
+    w: list = [None] * max(fun.sz_w(), 1)
+    j = 0
+    for k, op in enumerate(ops):
+        i, o = fun.instruction_input(k), fun.instruction_output(k)
+        if op == ca.OP_CONST:
+            w[o[0]] = c[j]
+            j += 1
+        elif op == ca.OP_INPUT:
+            w[o[0]] = in_nz[i[0]][i[1]]
+        elif op == ca.OP_OUTPUT:
+            out_nz[o[0]][o[1]] = w[i[0]]
+        elif len(i) == 1:
+            w[o[0]] = ca.SX.unary(op, w[i[0]])
+        elif len(i) == 2:
+            w[o[0]] = ca.SX.binary(op, w[i[0]], w[i[1]])
+        else:
+            return None
+    outs = [ca.SX(fun.sparsity_out(i), ca.vertcat(*nz)) if nz else ca.SX(fun.sparsity_out(i))
+            for i, nz in enumerate(out_nz)]
+    label = "constants"
+    while label in fun.name_in():
+        label = "_" + label
+    lifted = ca.Function(fun.name(), [*ins, c], outs, [*fun.name_in(), label], fun.name_out())
+    return lifted, values
+
+
+#: bound function name -> (external with the constants as its last input, their values)
+_BOUND: dict[str, tuple[ca.Function, ca.DM]] = {}
+
+
+def _bind(ext: ca.Function, values: np.ndarray, fun: ca.Function) -> ca.Function:
+    """``fun``'s signature over ``ext`` (whose last input is the constants), the
+    constants bound to ``values``; registered for :func:`mapped` under a name unique to
+    the library and the values."""
+    digest = hashlib.sha256(values.tobytes()).hexdigest()[:12]
+    name = f"{ext.name()}_{digest}"
+    args = [ca.MX.sym(fun.name_in(i), fun.sparsity_in(i)) for i in range(fun.n_in())]
+    c = ca.DM(values)
+    bound = ca.Function(name, args, ext.call([*args, c]), fun.name_in(), fun.name_out())
+    _BOUND[name] = (ext, c)
+    return bound
+
+
+def external_of(fun: ca.Function) -> ca.Function:
+    """The loaded external behind a function compiled with its constants as an input
+    (its last input), or ``fun`` itself."""
+    bound = _BOUND.get(fun.name())
+    return fun if bound is None else bound[0]
+
+
+def mapped(fun: ca.Function, n: int):
+    """``fun.map(n)``: ``fun`` at ``n`` points (inputs side by side). For a function
+    compiled with its constants as an input, the external is mapped instead with the
+    constants passed once (``reduce_in``), not copied for every point."""
+    bound = _BOUND.get(fun.name())
+    if bound is None:
+        return fun.map(n)
+    ext, c = bound
+    m = ext.map(f"{ext.name()}_map{n}", "serial", n, [ext.n_in() - 1], [])
+    return lambda *args: m(*args, c)
 
 
 def _members(fun: ca.Function, derivatives: bool, second_order: bool = True,
@@ -200,6 +313,25 @@ def _build(source: str, lib: Path, cc: str, flags: tuple[str, ...]) -> None:
     _atomic_write(lib.with_name(lib.name + ".sha256"), (digest + "\n").encode())
 
 
+def _library(settings: Compiler, fun: ca.Function, key: str) -> Path:
+    return settings.directory() / f"{fun.name()}-{key}{_SUFFIX}"
+
+
+def _key(source: str, cc: str, flags: tuple[str, ...]) -> str:
+    return hashlib.sha256("\0".join([source, cc, " ".join(flags),
+                                     ca.__version__]).encode()).hexdigest()[:24]
+
+
+def _read_index(index: Path) -> tuple[str, np.ndarray] | None:
+    """``(library key, constants)`` recorded for a function, or None (absent, or not
+    readable: then the constants are lifted again)."""
+    try:
+        data = json.loads(index.read_text())
+        return str(data["key"]), np.array([float.fromhex(v) for v in data["constants"]])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
 def _agrees(ext: ca.Function, fun: ca.Function) -> bool:
     """The loaded library computes what ``fun`` computes, at one fixed point."""
     rng = np.random.default_rng(0)
@@ -258,9 +390,25 @@ def compile_function(fun: ca.Function, settings: Compiler | None = None, *,
         msg = f"{fun.name()} cannot be generated as C ({exc}); it runs uncompiled"
         say(msg)
         return Compiled(fun, "uncompiled", time.perf_counter() - tic, message=msg)
-    key = hashlib.sha256("\0".join([source, cc, " ".join(settings.flags),
-                                    ca.__version__]).encode()).hexdigest()[:24]
-    lib = settings.directory() / f"{fun.name()}-{key}{_SUFFIX}"
+    key = _key(source, cc, settings.flags)
+    values = known = None
+    if settings.parametric and fun.is_a("SXFunction"):
+        # this function's own source names its constants' library and values (written
+        # the first time); otherwise its constants become an input
+        index = settings.directory() / f"{fun.name()}-{key}.constants.json"
+        known = _read_index(index)
+        if known is not None and _valid(_library(settings, fun, known[0])):
+            key, values = known
+        else:
+            known, lifted = None, lift_constants(fun)
+            try:
+                if lifted is not None:
+                    source, values = (_source(lifted[0], derivatives, second_order, jacobian),
+                                      lifted[1])
+                    key = _key(source, cc, settings.flags)
+            except RuntimeError:  # keep the constants in the code
+                values = None
+    lib = _library(settings, fun, key)
     status = "cached"
     try:
         if not _valid(lib):
@@ -268,8 +416,13 @@ def compile_function(fun: ca.Function, settings: Compiler | None = None, *,
             say(f"compiling {fun.name()} to C (once for this model; cached in {lib.parent})")
             _build(source, lib, cc, settings.flags)
         ext = ca.external(fun.name(), str(lib))
+        if values is not None:
+            ext = _bind(ext, values, fun)
         if not _agrees(ext, fun):
             raise RuntimeError(f"{lib} does not compute {fun.name()}")
+        if values is not None and known is None:
+            _atomic_write(index, json.dumps({"key": key, "constants": [v.hex() for v in
+                                                                        values.tolist()]}).encode())
     except (OSError, RuntimeError) as exc:
         msg = f"compiling {fun.name()} failed ({exc}); it runs uncompiled"
         say(msg)

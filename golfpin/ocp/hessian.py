@@ -34,6 +34,8 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 
+from golfpin.ocp.compiled import mapped
+
 __all__ = ["PointBlock", "lagrangian_hessian", "point_hessian"]
 
 
@@ -196,7 +198,7 @@ def lagrangian_hessian(z: ca.MX, blocks: Sequence[PointBlock], endpoint_hessian:
             lam_d = ca.mtimes(lam_d, b.defect_map)
         paths = [ca.reshape(lam_g[r], (r.stop - r.start) // b.n, b.n) for r in b.path_rows]
         M = ca.vertcat(lam_d, *paths, ca.repmat(lam_f / objective_scale, 1, b.n))
-        H = hfun.map(b.n)(Y, C, M)
+        H = mapped(hfun, b.n)(Y, C, M)
         sp = hfun.sparsity_out(0)
         r, c, pos = _scatter(b, sp)
         rows.append(r)

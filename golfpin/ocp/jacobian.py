@@ -31,6 +31,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 
+from golfpin.ocp.compiled import mapped
 from golfpin.ocp.hessian import PointBlock, csc_sparsity, point_indices
 
 __all__ = ["constraint_jacobian", "point_jacobian"]
@@ -94,7 +95,7 @@ def constraint_jacobian(z: ca.MX, ng: int, blocks: Sequence[PointBlock],
         jfun = jfun if jfun is not None else point_jacobian(b)
         idx = point_indices(b)
         Y = ca.reshape(z[idx.ravel().tolist()], idx.shape[1], b.n)
-        V = jfun.map(b.n)(Y, ca.DM(b.fractions).T)
+        V = mapped(jfun, b.n)(Y, ca.DM(b.fractions).T)
         values.append(ca.vec(V.nz[:]))
         sp = jfun.sparsity_out(0)
         r, c = (np.asarray(v) for v in sp.get_triplet())

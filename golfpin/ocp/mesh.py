@@ -54,6 +54,7 @@ from functools import lru_cache
 import numpy as np
 
 from golfpin.ocp import lgr
+from golfpin.ocp.compiled import mapped
 
 __all__ = ["LGR", "Mesh", "MeshIteration", "Refinement", "estimate_errors", "refine"]
 
@@ -343,7 +344,7 @@ def estimate_errors(phase_solution, function) -> np.ndarray:
     us = np.vstack(fine_u)
     ts = np.concatenate(fine_t)
     # one mapped evaluation of the (possibly expensive) dynamics at all fine points
-    out = function.map(ts.size)(xs.T, us.T, ps.parameter_vector, ts[None, :])
+    out = mapped(function, ts.size)(xs.T, us.T, ps.parameter_vector, ts[None, :])
     F = np.asarray(out[0] if isinstance(out, (list, tuple)) else out).T
     errors = np.zeros(mesh.intervals)
     row = 0

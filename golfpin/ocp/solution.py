@@ -18,6 +18,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from golfpin.ocp import lgr
+from golfpin.ocp.compiled import mapped
 from golfpin.ocp.mesh import BREAKPOINT_SNAP, Mesh, MeshIteration
 from golfpin.ocp.problem import Group, Phase, ProblemError, Var
 
@@ -151,7 +152,7 @@ class PhaseSolution:
         f = self._function_of(what)
         X, U = self.state_at(t), self.control_at(t)
         P = np.tile(self.parameter_vector.reshape(-1, 1), (1, t.size))
-        out = np.asarray(f.map(t.size)(X.T, U.T, P, t.reshape(1, -1))).T
+        out = np.asarray(mapped(f, t.size)(X.T, U.T, P, t.reshape(1, -1))).T
         return out.ravel() if out.shape[1] == 1 else out
 
     def evaluator(self, what) -> Callable[[float], np.ndarray | float]:

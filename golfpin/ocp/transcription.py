@@ -47,6 +47,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from golfpin.ocp import lgr
+from golfpin.ocp.compiled import mapped
 from golfpin.ocp.endpoints import endpoint_derivatives, endpoint_vector, on_mesh
 from golfpin.ocp.hessian import PointBlock, csc_sparsity, lagrangian_hessian
 from golfpin.ocp.ipopt import Ipopt, IterationRecorder, Progress, limit_threads
@@ -378,7 +379,7 @@ class Transcription:
             # the final time each point reads (a row; the one tf without copies)
             tfp = w[lay.tf_points(ph.name).tolist()].T if copies else tf
             tc = t0 + (tfp - t0) * ca.DM(nodes[:-1]).T
-            F, G, Q = fun.map(n)(X[:, :n], U, p, tc)
+            F, G, Q = mapped(fun, n)(X[:, :n], U, p, tc)
             sx = scale[s.x][: s.nx]
             if defects == "integral":
                 D, M = self._integration(mesh)

@@ -9,7 +9,7 @@ import pytest
 
 from golfpin.ocp import Compiler, Refinement
 from golfpin.ocp import examples as P
-from golfpin.ocp.compiled import compile_function
+from golfpin.ocp.compiled import compile_function, external_of
 from tests.helpers import assert_assembled_derivatives_equal_casadis
 
 needs_cc = pytest.mark.skipif(Compiler().compiler() is None, reason="no C compiler")
@@ -101,16 +101,113 @@ def test_library_without_checksum_is_rebuilt(tmp_path):
     assert compile_function(_small(), settings).status == "compiled"
 
 
-def test_a_changed_function_gets_a_new_key(tmp_path):
+def test_changed_numbers_share_a_library_and_a_changed_structure_gets_its_own(tmp_path):
+    """With constants as an input (default) ``2.5 x + sin x`` and ``3.5 x + sin x`` are one
+    library, each function computing its own numbers; ``2.5 x sin x`` is another. With
+    the constants in the code every changed number is a new library."""
     x = ca.SX.sym("x")
-    a = ca.Function("k", [x], [2 * x])
-    b = ca.Function("k", [x], [3 * x])
+    a = ca.Function("k", [x], [2.5 * x + ca.sin(x)])
+    b = ca.Function("k", [x], [3.5 * x + ca.sin(x)])
+    c = ca.Function("k", [x], [2.5 * x * ca.sin(x)])
     settings = _cc(tmp_path)
     if settings.compiler() is None:
         pytest.skip("no C compiler")
-    pa = compile_function(a, settings, derivatives=False).path
-    pb = compile_function(b, settings, derivatives=False).path
-    assert pa != pb
+    ca_, cb, cc = (compile_function(f, settings, derivatives=False) for f in (a, b, c))
+    assert ca_.path == cb.path != cc.path and cb.status == "cached"
+    for f, comp in ((a, ca_), (b, cb), (c, cc)):
+        assert float(comp.function(0.7)) == float(f(0.7))
+    plain = _cc(tmp_path / "plain", parametric=False)
+    assert (compile_function(a, plain, derivatives=False).path
+            != compile_function(b, plain, derivatives=False).path)
+
+
+def _many_ops() -> ca.Function:
+    """Every kind of operation the swing's functions use, constants 0, 1, -2 and others
+    among them, two inputs and a sparse output."""
+    x, y = ca.SX.sym("x", 3), ca.SX.sym("y", 2)
+    e = [ca.sin(0.3 * x[0]) * ca.cos(x[1]) - 1.7 * ca.tanh(x[2] / 2.9),
+         ca.if_else(x[0] < 0.25, x[1] ** 2, -2 * y[0]) + ca.fmax(x[2], 0.0) * 1.0,
+         ca.sqrt(1.3 + x[0] ** 2) + ca.atan2(y[1], 1.1) + x[1] ** 3.5 + ca.exp(-y[0]),
+         ca.log(2.2 + y[1] ** 2) * ca.fabs(x[2] - 0.4) + 7.25 / (1 + x[0] ** 2)]
+    sp = ca.Sparsity.lower(2)
+    return ca.Function("many", [x, y], [ca.SX(sp, ca.vertcat(e[0], e[1], e[2])), e[3]],
+                       ["x", "y"], ["low", "s"])
+
+
+def test_lifted_constants_compute_the_same_values_bit_for_bit():
+    from golfpin.ocp.compiled import lift_constants
+
+    f = _many_ops()
+    lifted, values = lift_constants(f)
+    assert lifted.n_in() == f.n_in() + 1 and values.size > 5
+    assert lifted.sparsity_out(0) == f.sparsity_out(0)
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        x, y = rng.uniform(-2, 2, 3), rng.uniform(-2, 2, 2)
+        for got, want in zip(lifted(x, y, values), f(x, y), strict=True):
+            np.testing.assert_array_equal(np.asarray(got), np.asarray(want))
+    assert lift_constants(ca.Function("m", [ca.MX.sym("z")], [ca.MX.sym("z") * 0])) is None
+
+
+@needs_cc
+def test_another_design_compiles_nothing_and_keeps_its_own_numbers(tmp_path, monkeypatch):
+    """The brachistochrone under two gravities, one after the other in one process:
+    the second compiles nothing, each solve meets its own published optimum
+    (``tf = 1.8016 s`` at g = 9.80665, dymos; ``tf`` scales as ``1 / sqrt(g)``), and
+    the first design's functions still compute the first design's numbers."""
+    from golfpin.ocp import LGR, Phase, Problem
+
+    def brachistochrone(g):
+        ph = Phase("b", LGR(intervals=10, degree=4))
+        ph.state("x", 0.0, 10.0, initial=0.0, final=10.0)
+        ph.state("y", 0.0, 10.0, initial=10.0, final=5.0)
+        ph.state("v", 0.0, 100.0, initial=0.0)
+        ph.control("theta", 0.01, np.pi - 0.01)
+        ph.time(initial=0.0, final=(0.5, 10.0))
+        ph.dynamics(lambda x, u, p, t: ca.vertcat(x[2] * ca.sin(u[0]), -x[2] * ca.cos(u[0]),
+                                                  g * ca.cos(u[0])))
+        return Problem([ph], mayer=lambda ep: ep["b"].tf)
+
+    settings = _cc(tmp_path)
+    earth = brachistochrone(9.80665).solve(verbose=False, compiler=settings)
+    assert earth.objective == pytest.approx(1.8016, abs=5e-5)
+    assert all(c["status"] == "compiled" for c in earth.compilation.values())
+    libraries = sorted(p.name for p in tmp_path.glob("*.so"))
+    mars = brachistochrone(3.711).solve(verbose=False, compiler=settings)
+    assert all(c["status"] == "cached" for c in mars.compilation.values())
+    assert sorted(p.name for p in tmp_path.glob("*.so")) == libraries
+    assert mars.objective == pytest.approx(1.8016 * np.sqrt(9.80665 / 3.711), abs=1e-4)
+    # the first design's compiled function, evaluated after the second was loaded
+    ps = earth["b"]
+    x, u = ps.state_matrix[3], ps.control_matrix[3]
+    xdot = np.asarray(ps.function(x, u, [], ps.time[3])[0]).ravel()
+    assert xdot[2] == pytest.approx(9.80665 * np.cos(u[0]), rel=1e-14)
+
+
+@needs_cc
+def test_a_later_run_reads_the_constants_index_and_a_bad_index_is_lifted_again(
+        tmp_path, monkeypatch):
+    import golfpin.ocp.compiled as compiled
+
+    f = _many_ops()
+    settings = _cc(tmp_path)
+    first = compile_function(f, settings, derivatives=False)
+    (index,) = tmp_path.glob("many-*.constants.json")
+
+    def refuse(fun):
+        raise AssertionError("lifted again")
+
+    monkeypatch.setattr(compiled, "lift_constants", refuse)
+    again = compile_function(f, settings, derivatives=False)
+    assert again.status == "cached" and again.path == first.path
+    x, y = [0.1, 0.5, -0.3], [0.2, 0.9]
+    for got, want in zip(again.function(x, y), f(x, y), strict=True):
+        np.testing.assert_array_equal(np.asarray(got), np.asarray(want))
+    monkeypatch.undo()
+    index.write_text("{not json")
+    third = compile_function(f, settings, derivatives=False)
+    assert third.status == "cached" and third.path == first.path
+    assert float(third.function(x, y)[1]) == float(f(x, y)[1])
 
 
 def test_no_compiler_falls_back_with_a_notice(tmp_path, capsys):
@@ -221,7 +318,8 @@ def test_the_point_librarys_jacobian_is_asked_for_only_without_the_assembled_one
     opts = {"hess_lag": tr.hessian, "print_time": False,
             **({"jac_g": tr.jacobian} if assembled else {})}
     solver = ca.nlpsol("nlp", "ipopt", tr.nlp, opts)  # noqa: F841 - kept alive for the cache
-    (name, (ext, _)), = functions.items()
+    (name, (fun, _)), = functions.items()
+    ext = external_of(fun)  # the library's function (the NLP maps it, constants bound)
     asked = set(ext.cache())
     assert report[name]["jacobian"] is not assembled
     assert f"adj1_{ext.name()}" in asked
