@@ -157,10 +157,25 @@ class Compiled:
     message: str = ""
 
 
+def _instructions(fun: ca.Function) -> tuple[list[int], np.ndarray] | None:
+    """``fun``'s operation codes and its constants in instruction order, or None if
+    it is not an SX function of plain operations (a call of another function,
+    ``OP_CALL``, cannot be rebuilt by :func:`lift_constants`)."""
+    if not fun.is_a("SXFunction"):
+        return None
+    n = fun.n_instructions()
+    ops = [fun.instruction_id(k) for k in range(n)]
+    if ca.OP_CALL in ops:
+        return None
+    values = np.array([fun.instruction_constant(k) for k in range(n) if ops[k] == ca.OP_CONST],
+                      dtype=float)
+    return ops, values
+
+
 def lift_constants(fun: ca.Function) -> tuple[ca.Function, np.ndarray] | None:
     """``(f, values)``: the SX function ``fun`` with its numeric constants as one extra,
     last input (``f(*inputs, values)`` equals ``fun(*inputs)`` bit for bit), or None if
-    ``fun`` is not an SX function of unary and binary operations only.
+    ``fun`` is not an SX function of plain unary and binary operations.
 
     The graph is rebuilt from ``fun``'s instruction list (inputs, constants, the
     operation of each instruction on its operands' registers, outputs): the same
@@ -168,12 +183,10 @@ def lift_constants(fun: ca.Function) -> tuple[ca.Function, np.ndarray] | None:
     of the new input. (One entry a constant: one a use made the swing's per-point
     Hessian read 3126 entries instead of 208 and run 1.7x slower.)
     """
-    if not fun.is_a("SXFunction"):
+    found = _instructions(fun)
+    if found is None:
         return None
-    n = fun.n_instructions()
-    ops = [fun.instruction_id(k) for k in range(n)]
-    values = np.array([fun.instruction_constant(k) for k in range(n) if ops[k] == ca.OP_CONST],
-                      dtype=float)
+    ops, values = found
     c = ca.SX.sym("c", values.size)
     ins = [ca.SX.sym(fun.name_in(i), fun.sparsity_in(i)) for i in range(fun.n_in())]
     in_nz = [[x.nz[j] for j in range(x.nnz())] for x in ins]
@@ -208,11 +221,11 @@ def lift_constants(fun: ca.Function) -> tuple[ca.Function, np.ndarray] | None:
 _BOUND: dict[str, tuple[ca.Function, ca.DM]] = {}
 
 
-def _bind(ext: ca.Function, values: np.ndarray, fun: ca.Function) -> ca.Function:
+def _bind(ext: ca.Function, values: np.ndarray, fun: ca.Function, key: str) -> ca.Function:
     """``fun``'s signature over ``ext`` (whose last input is the constants), the
     constants bound to ``values``; registered for :func:`mapped` under a name unique to
-    the library and the values."""
-    digest = hashlib.sha256(values.tobytes()).hexdigest()[:12]
+    the library (``key``) and the values."""
+    digest = hashlib.sha256(key.encode() + values.tobytes()).hexdigest()[:16]
     name = f"{ext.name()}_{digest}"
     args = [ca.MX.sym(fun.name_in(i), fun.sparsity_in(i)) for i in range(fun.n_in())]
     c = ca.DM(values)
@@ -322,14 +335,22 @@ def _key(source: str, cc: str, flags: tuple[str, ...]) -> str:
                                      ca.__version__]).encode()).hexdigest()[:24]
 
 
-def _read_index(index: Path) -> tuple[str, np.ndarray] | None:
-    """``(library key, constants)`` recorded for a function, or None (absent, or not
-    readable: then the constants are lifted again)."""
+def _read_index(index: Path) -> str | None:
+    """The key of the lifted library recorded for a function, or None (absent, not
+    readable, or its checksum wrong: then the constants are lifted again)."""
     try:
         data = json.loads(index.read_text())
-        return str(data["key"]), np.array([float.fromhex(v) for v in data["constants"]])
+        key = str(data["key"])
+        if data["sha256"] != hashlib.sha256(key.encode()).hexdigest():
+            return None
+        return key
     except (OSError, ValueError, KeyError, TypeError):
         return None
+
+
+def _write_index(index: Path, key: str) -> None:
+    _atomic_write(index, json.dumps({"key": key, "sha256": hashlib.sha256(
+        key.encode()).hexdigest()}).encode())
 
 
 def _agrees(ext: ca.Function, fun: ca.Function) -> bool:
@@ -391,40 +412,70 @@ def compile_function(fun: ca.Function, settings: Compiler | None = None, *,
         say(msg)
         return Compiled(fun, "uncompiled", time.perf_counter() - tic, message=msg)
     key = _key(source, cc, settings.flags)
-    values = known = None
-    if settings.parametric and fun.is_a("SXFunction"):
-        # this function's own source names its constants' library and values (written
-        # the first time); otherwise its constants become an input
-        index = settings.directory() / f"{fun.name()}-{key}.constants.json"
-        known = _read_index(index)
-        if known is not None and _valid(_library(settings, fun, known[0])):
-            key, values = known
-        else:
-            known, lifted = None, lift_constants(fun)
-            try:
-                if lifted is not None:
-                    source, values = (_source(lifted[0], derivatives, second_order, jacobian),
-                                      lifted[1])
-                    key = _key(source, cc, settings.flags)
-            except RuntimeError:  # keep the constants in the code
-                values = None
+    # constants as an input, for the functions of the default path: evaluated only, or
+    # with the one reverse sweep nlpsol asks for (second derivatives or a Jacobian of
+    # every input would cover the constants too: the swing's point library 2.1 against
+    # 0.7 MB of C, so those keep their constants in the code)
+    found = (_instructions(fun) if settings.parametric and not (
+        derivatives and (second_order or jacobian)) else None)
+    if found is None:
+        return _load(fun, source, key, settings, cc, derivatives, second_order, jacobian,
+                     None, say, tic)
+    values = found[1]
+    index = settings.directory() / f"{fun.name()}-{key}.constants.json"
+    known = _read_index(index)
+    lifted_source = None
+    if known is None or not _valid(_library(settings, fun, known)):
+        lifted = lift_constants(fun)
+        try:
+            lifted_source = None if lifted is None else _source(lifted[0], derivatives,
+                                                                  second_order, jacobian)
+        except RuntimeError:
+            lifted_source = None
+        if lifted_source is None:  # keep the constants in the code
+            return _load(fun, source, key, settings, cc, derivatives, second_order,
+                         jacobian, None, say, tic)
+        known = _key(lifted_source, cc, settings.flags)
+    out = _load(fun, lifted_source, known, settings, cc, derivatives, second_order, jacobian,
+                values, say, tic, quiet=True)
+    if out.status != "uncompiled":
+        if lifted_source is not None:
+            _write_index(index, known)
+        return out
+    # the lifted library or its index failed: forget both, keep the constants in the code
+    index.unlink(missing_ok=True)
+    return _load(fun, source, key, settings, cc, derivatives, second_order, jacobian, None,
+                 say, tic)
+
+
+def _load(fun: ca.Function, source: str | None, key: str, settings: Compiler, cc: str,
+          derivatives: bool, second_order: bool, jacobian: bool, values: np.ndarray | None,
+          say: Callable[[str], None], tic: float, quiet: bool = False) -> Compiled:
+    """The library ``key`` of ``fun`` (built from ``source`` if it is not valid; with
+    ``values``, the constants of a lifted ``fun`` bound), loaded and checked against
+    ``fun``; uncompiled with the reason if anything fails (said unless ``quiet``). A
+    lifted library that computes something else is removed."""
     lib = _library(settings, fun, key)
     status = "cached"
     try:
         if not _valid(lib):
+            if source is None:
+                lifted = lift_constants(fun)
+                source = _source(lifted[0], derivatives, second_order, jacobian)
             status = "compiled"
             say(f"compiling {fun.name()} to C (once for this model; cached in {lib.parent})")
             _build(source, lib, cc, settings.flags)
         ext = ca.external(fun.name(), str(lib))
         if values is not None:
-            ext = _bind(ext, values, fun)
+            ext = _bind(ext, values, fun, key)
         if not _agrees(ext, fun):
+            if values is not None:
+                lib.unlink(missing_ok=True)
+                lib.with_name(lib.name + ".sha256").unlink(missing_ok=True)
             raise RuntimeError(f"{lib} does not compute {fun.name()}")
-        if values is not None and known is None:
-            _atomic_write(index, json.dumps({"key": key, "constants": [v.hex() for v in
-                                                                        values.tolist()]}).encode())
     except (OSError, RuntimeError) as exc:
         msg = f"compiling {fun.name()} failed ({exc}); it runs uncompiled"
-        say(msg)
+        if not quiet:
+            say(msg)
         return Compiled(fun, "uncompiled", time.perf_counter() - tic, message=msg)
     return Compiled(ext, status, time.perf_counter() - tic, lib)

@@ -159,7 +159,8 @@ class PhaseSolution:
         """``f(t)``: a state or control (name, handle or Group) at one time ``t`` (s).
 
         The same collocation polynomials as :meth:`sample` (barycentric form, the same
-        interval for a time on a breakpoint, extrapolation outside ``[t0, tf]``), set
+        interval for a time on a breakpoint, extrapolation outside ``[t0, tf]``; the
+        values agree to round-off, not bit for bit: another order of summation), set
         up once per interval, so that a right-hand side that an integrator calls
         thousands of times reads it in microseconds (``sample(what, [t])`` sets up
         the mesh's interpolation on every call: about 0.2 ms). Returns a float for a
@@ -191,7 +192,7 @@ class PhaseSolution:
             d = (2.0 * (s - a) / (b - a) - 1.0) - support[k]
             hit = d == 0.0
             if hit.any():
-                out = pieces[k][hit.argmax()]
+                out = pieces[k][hit.argmax()].copy()
             else:
                 w = weights[k] / d
                 out = (w / w.sum()) @ pieces[k]

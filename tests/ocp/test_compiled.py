@@ -442,3 +442,71 @@ def test_two_processes_compiling_at_once_leave_a_valid_library(tmp_path):
     c = compile_function(_small(), _cc(tmp_path))
     assert c.status == "cached"
     assert not list(tmp_path.glob(".build-*")) and not list(tmp_path.glob(".*.tmp"))
+
+
+@needs_cc
+def test_functions_of_one_name_and_equal_constants_keep_their_own_structure_when_mapped(
+        tmp_path):
+    """``3 x + y`` and ``x + 3 y``: one name, the same constants, two libraries; each
+    mapped over the points computes itself (the binding is per library and values)."""
+    from golfpin.ocp.compiled import mapped
+
+    x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    a = compile_function(ca.Function("f", [x, y], [3 * x + y]), _cc(tmp_path),
+                         derivatives=False).function
+    b = compile_function(ca.Function("f", [x, y], [x + 3 * y]), _cc(tmp_path),
+                         derivatives=False).function
+    assert float(mapped(a, 1)(1.0, 10.0)) == 13.0
+    assert float(mapped(b, 1)(1.0, 10.0)) == 31.0
+    np.testing.assert_array_equal(np.asarray(mapped(a, 3)([1, 2, 3], [10, 20, 30])),
+                                  [[13, 26, 39]])
+
+
+@needs_cc
+def test_a_function_calling_another_keeps_its_constants_in_the_code(tmp_path):
+    """An SX call of a never-inlined function cannot be rebuilt from the instruction
+    list: it is compiled with its constants in the code, and computes itself."""
+    from golfpin.ocp.compiled import lift_constants
+
+    z = ca.SX.sym("z")
+    inner = ca.Function("inner", [z], [ca.sin(z) + 1.5], {"never_inline": True})
+    x = ca.SX.sym("x")
+    f = ca.Function("outer", [x], [2.5 * inner(x) + 0.1 * x])
+    assert lift_constants(f) is None
+    c = compile_function(f, _cc(tmp_path), derivatives=False)
+    assert c.status == "compiled" and external_of(c.function) is c.function
+    assert float(c.function(0.4)) == pytest.approx(2.5 * (np.sin(0.4) + 1.5) + 0.04, rel=1e-15)
+    assert not list(tmp_path.glob("outer-*.constants.json"))
+
+
+@needs_cc
+def test_an_index_naming_another_library_is_dropped_and_the_function_still_computes_itself(
+        tmp_path):
+    import golfpin.ocp.compiled as compiled
+
+    f = _many_ops()
+    settings = _cc(tmp_path)
+    compile_function(f, settings, derivatives=False)
+    (index,) = tmp_path.glob("many-*.constants.json")
+    x = ca.SX.sym("x", 3)
+    other = compile_function(ca.Function("many", [x, ca.SX.sym("y", 2)], [x[0] * 1.25, x[1]]),
+                             settings, derivatives=False)
+    other_key = other.path.name[len("many-"):-len(other.path.suffix)]
+    compiled._write_index(index, other_key)
+    again = compile_function(f, settings, derivatives=False)
+    xv, yv = [0.1, 0.5, -0.3], [0.2, 0.9]
+    for got, want in zip(again.function(xv, yv), f(xv, yv), strict=True):
+        np.testing.assert_array_equal(np.asarray(got), np.asarray(want))
+    assert compiled._read_index(index) != other_key  # dropped (and written again later)
+
+
+@needs_cc
+def test_a_library_with_second_derivatives_keeps_its_constants_in_the_code(tmp_path):
+    """Second derivatives (or a Jacobian) of every input would cover the constants too
+    (the swing's point library 2.1 against 0.7 MB of C): such a library is compiled as
+    before, one for each function."""
+    x = ca.SX.sym("x")
+    a = compile_function(ca.Function("d", [x], [2.5 * ca.sin(x)]), _cc(tmp_path))
+    b = compile_function(ca.Function("d", [x], [3.5 * ca.sin(x)]), _cc(tmp_path))
+    assert a.path != b.path and external_of(a.function) is a.function
+    assert not list(tmp_path.glob("d-*.constants.json"))
