@@ -44,11 +44,16 @@ than with its constants in the code (README, Speed).
 The cache is keyed by the SHA-256 of the generated C source, the compiler command
 and flags and the CasADi version. With constants as an input the source is that of
 the lifted function; a small index file per exact function
-(``<name>-<key of its own source>.constants.json``: the library's key and the
-constants) lets a later run of the same model skip the lifting; an index that cannot
-be read, or that names a missing library, is ignored (the constants are lifted
-again), and every loaded library is checked against the original function at one
-point before use. Libraries are written to a temporary
+(``<name>-<key of its own source>.constants.json``: the lifted library's key with its
+checksum; the constants themselves are read from the function each run) lets a later
+run of the same model skip the lifting. An index that cannot be read, or that names
+a missing library, is ignored (the constants are lifted again); every loaded library
+is checked against the original function at one point before use, and if a lifted
+one fails (or cannot be bound), its index is removed, a lifted library compiled in
+that call too, and the function is compiled with its constants in the code. Only
+functions without second derivatives or a Jacobian in their library are lifted (those
+would cover the constants input as well), and no SX function that calls another.
+Libraries are written to a temporary
 file and renamed into place (atomic), with a checksum written next to them the same
 way; a library whose checksum does not match (truncated, half-written, corrupt) is
 rebuilt, never loaded. Two processes compiling the same function write identical
@@ -454,7 +459,7 @@ def _load(fun: ca.Function, source: str | None, key: str, settings: Compiler, cc
     """The library ``key`` of ``fun`` (built from ``source`` if it is not valid; with
     ``values``, the constants of a lifted ``fun`` bound), loaded and checked against
     ``fun``; uncompiled with the reason if anything fails (said unless ``quiet``). A
-    lifted library that computes something else is removed."""
+    lifted library compiled here that computes something else is removed."""
     lib = _library(settings, fun, key)
     status = "cached"
     try:
@@ -469,7 +474,7 @@ def _load(fun: ca.Function, source: str | None, key: str, settings: Compiler, cc
         if values is not None:
             ext = _bind(ext, values, fun, key)
         if not _agrees(ext, fun):
-            if values is not None:
+            if values is not None and status == "compiled":
                 lib.unlink(missing_ok=True)
                 lib.with_name(lib.name + ".sha256").unlink(missing_ok=True)
             raise RuntimeError(f"{lib} does not compute {fun.name()}")
