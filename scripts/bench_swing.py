@@ -35,6 +35,7 @@ import time
 import tomllib
 from pathlib import Path
 
+from golfpin.errors import GolfpinError
 from golfpin.model import load_model
 from golfpin.ocp import Compiler, solve
 from golfpin.ocp.ipopt import blas_config
@@ -275,12 +276,15 @@ def main() -> None:
             if "=" not in text or not text.split("=", 1)[0]:
                 ap.error(f"{flag} {text!r}: expected NAME=VALUE (an Ipopt option)")
     tic = time.perf_counter()
-    gm = load_model(args.urdf)
-    config = SwingConfig.from_toml(args.config) if args.config else SwingConfig()
-    if args.set:
-        fields = tomllib.loads("\n".join(args.set))
-        config = SwingConfig.from_dict({**config.to_dict(), **fields})
-    problem = SwingProblem(gm, config)
+    try:
+        gm = load_model(args.urdf)
+        config = SwingConfig.from_toml(args.config) if args.config else SwingConfig()
+        if args.set:
+            fields = tomllib.loads("\n".join(args.set))
+            config = SwingConfig.from_dict({**config.to_dict(), **fields})
+        problem = SwingProblem(gm, config)
+    except (GolfpinError, tomllib.TOMLDecodeError) as exc:  # one line, exit 2
+        ap.error(str(exc))
     load = time.perf_counter() - tic
     if args.per_call:
         problem = SwingProblem(gm, SwingConfig.from_dict(
