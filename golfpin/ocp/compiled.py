@@ -189,9 +189,12 @@ def lift_constants(fun: ca.Function) -> tuple[ca.Function, np.ndarray] | None:
     Hessian read 3126 entries instead of 208 and run 1.7x slower.)
     """
     found = _instructions(fun)
-    if found is None:
-        return None
-    ops, values = found
+    return None if found is None else _lift(fun, *found)
+
+
+def _lift(fun: ca.Function, ops: list[int], values: np.ndarray
+          ) -> tuple[ca.Function, np.ndarray] | None:
+    """:func:`lift_constants` from ``fun``'s instructions already read (:func:`_instructions`)."""
     c = ca.SX.sym("c", values.size)
     ins = [ca.SX.sym(fun.name_in(i), fun.sparsity_in(i)) for i in range(fun.n_in())]
     in_nz = [[x.nz[j] for j in range(x.nnz())] for x in ins]
@@ -431,7 +434,7 @@ def compile_function(fun: ca.Function, settings: Compiler | None = None, *,
     known = _read_index(index)
     lifted_source = None
     if known is None or not _valid(_library(settings, fun, known)):
-        lifted = lift_constants(fun)
+        lifted = _lift(fun, *found)
         try:
             lifted_source = None if lifted is None else _source(lifted[0], derivatives,
                                                                   second_order, jacobian)
