@@ -45,7 +45,8 @@ def test_compiled_and_uncompiled_swing_nlps_agree(coarse, tmp_path):
     apply_guess(coarse, heuristic_guess(problem))
     sols = [coarse.solve(refinement=False, verbose=False, compiler=c, assembled_hessian=h,
                          ipopt=Ipopt(tol=1e-12))
-            for c, h in ((Compiler(cache_dir=tmp_path, flags=("-O0",)), True), (False, False))]
+            for c, h in ((Compiler(cache_dir=tmp_path, flags=("-O0",), quick_flags=None), True),
+                         (False, False))]
     assert all(s.success for s in sols)
     assert sols[0].objective == pytest.approx(sols[1].objective, rel=1e-10)
     for ph in sols[0].phases:

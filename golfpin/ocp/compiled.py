@@ -41,6 +41,21 @@ default swing: a new design's compiling and loading 0.9 to 1.0 s against 3.9 to
 4.4 s (1.5 against 6 to 7 s of CPU), the per-point Hessian 5 to 9 % slower a call
 than with its constants in the code (README, Speed).
 
+Quick first builds (:attr:`Compiler.quick_flags`): gcc at ``-O1`` spends about 3 s
+on the swing's per-point Hessian (one function of 15 500 instructions, two thirds of
+it in register allocation); at ``-O0`` 1 s, and the library runs 1.7x slower a call.
+A function not in the cache is then built at ``-O0`` when the caller passes
+``later`` (:func:`compile_function`), which gets an :class:`Upgrade`, the ``-O1``
+build of the same source. The solver hands these to :func:`build_later` (one
+background thread: one compiler process beside the solve, which runs on one core)
+and swaps each in between two NLPs when it is ready. gcc keeps IEEE arithmetic at
+every level (no ``-ffast-math``, no fused multiply-add: ``-ffp-contract=off``), so
+both builds compute the same values bit for bit (tested) and a swap changes no
+iterate. Measured on the default swing from an empty cache: compiling and loading
+1.3 to 1.9 s against 3.4 to 3.9 s (README, Speed). A process with no core to spare
+(``GOLFPIN_BACKGROUND_COMPILE=0``, set for a sweep's workers) builds at ``-O1`` at
+once.
+
 The cache is keyed by the SHA-256 of the generated C source, the compiler command
 and flags and the CasADi version. With constants as an input the source is that of
 the lifted function; a small index file per exact function
@@ -70,18 +85,24 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
-__all__ = ["Compiled", "Compiler", "compile_function", "default_cache_dir",
-           "external_of", "lift_constants", "mapped"]
+__all__ = ["Compiled", "Compiler", "Upgrade", "build_later", "compile_function",
+           "default_cache_dir", "external_of", "lift_constants", "mapped"]
 
 CACHE_ENV = "GOLFPIN_CACHE_DIR"
+#: Set to ``0`` where a process has no core to spare for background builds (a sweep's
+#: worker, one per core): the solver then builds every library with
+#: :attr:`Compiler.flags` at once.
+BACKGROUND_ENV = "GOLFPIN_BACKGROUND_COMPILE"
 _SUFFIX = {"darwin": ".dylib", "win32": ".dll"}.get(sys.platform, ".so")
 
 
@@ -114,18 +135,27 @@ class Compiler:
     flags : tuple of str
         Compiler flags. ``-O1`` (default): the Hessian kernel of the swing runs
         within 1 % of ``-O2`` and compiles in about 60 % of the time (measured:
-        5 s against 8 s; ``-O0`` compiles in 1 s but runs 1.8x slower).
+        5 s against 8 s; ``-O0`` compiles in 1 s but runs 1.7x slower).
+        ``-ffp-contract=off``: no multiply and add fused into one rounding (which
+        gcc does by default on targets with FMA, e.g. ARM), so that every build
+        computes what CasADi's own evaluation computes, bit for bit.
     parametric : bool
         Compile a function's numeric constants as an input (default True; module
         docstring): a model that differs only in its numbers (a taller golfer, a
         heavier head, other torque generators) reuses the library.
+    quick_flags : tuple of str or None
+        Flags of a first, quick build (default ``-O0``; module docstring) used
+        when the library built with ``flags`` is not in the cache and the caller
+        takes the optimised build later (the solver: in the background of its
+        solve); None builds with ``flags`` at once.
     """
 
     enabled: bool = True
     cache_dir: str | Path | None = None
     command: str | None = None
-    flags: tuple[str, ...] = ("-O1",)
+    flags: tuple[str, ...] = ("-O1", "-ffp-contract=off")
     parametric: bool = True
+    quick_flags: tuple[str, ...] | None = ("-O0", "-ffp-contract=off")
 
     def directory(self) -> Path:
         """The cache directory (not created)."""
@@ -373,7 +403,8 @@ def _agrees(ext: ca.Function, fun: ca.Function) -> bool:
 def compile_function(fun: ca.Function, settings: Compiler | None = None, *,
                      derivatives: bool = True, second_order: bool = True,
                      jacobian: bool = True,
-                     notify: Callable[[str], None] | None = None) -> Compiled:
+                     notify: Callable[[str], None] | None = None,
+                     later: list | None = None) -> Compiled:
     """Compile ``fun`` (and its derivatives) to C, or load it from the cache.
 
     Parameters
@@ -395,6 +426,11 @@ def compile_function(fun: ca.Function, settings: Compiler | None = None, *,
     notify : callable, optional
         Called with a one-line message when compiling starts or compiling is not
         possible (e.g. ``print``).
+    later : list, optional
+        If given, and the library is not in the cache, the function is built with
+        :attr:`Compiler.quick_flags` for now and an :class:`Upgrade` (the build with
+        :attr:`Compiler.flags`) is appended to ``later`` for the caller to run and
+        swap in (module docstring); without it the library is built at once.
 
     Returns
     -------
@@ -427,8 +463,8 @@ def compile_function(fun: ca.Function, settings: Compiler | None = None, *,
     found = (_instructions(fun) if settings.parametric and not (
         derivatives and (second_order or jacobian)) else None)
     if found is None:
-        return _load(fun, source, key, settings, cc, derivatives, second_order, jacobian,
-                     None, say, tic)
+        return _staged(fun, source, key, settings, cc, derivatives, second_order,
+                       jacobian, None, say, tic, later)
     values = found[1]
     index = settings.directory() / f"{fun.name()}-{key}.constants.json"
     known = _read_index(index)
@@ -441,28 +477,30 @@ def compile_function(fun: ca.Function, settings: Compiler | None = None, *,
         except RuntimeError:
             lifted_source = None
         if lifted_source is None:  # keep the constants in the code
-            return _load(fun, source, key, settings, cc, derivatives, second_order,
-                         jacobian, None, say, tic)
+            return _staged(fun, source, key, settings, cc, derivatives, second_order,
+                           jacobian, None, say, tic, later)
         known = _key(lifted_source, cc, settings.flags)
-    out = _load(fun, lifted_source, known, settings, cc, derivatives, second_order, jacobian,
-                values, say, tic, quiet=True)
+    out = _staged(fun, lifted_source, known, settings, cc, derivatives, second_order,
+                  jacobian, values, say, tic, later, quiet=True)
     if out.status != "uncompiled":
         if lifted_source is not None:
             _write_index(index, known)
         return out
     # the lifted library or its index failed: forget both, keep the constants in the code
     index.unlink(missing_ok=True)
-    return _load(fun, source, key, settings, cc, derivatives, second_order, jacobian, None,
-                 say, tic)
+    return _staged(fun, source, key, settings, cc, derivatives, second_order, jacobian,
+                   None, say, tic, later)
 
 
 def _load(fun: ca.Function, source: str | None, key: str, settings: Compiler, cc: str,
           derivatives: bool, second_order: bool, jacobian: bool, values: np.ndarray | None,
-          say: Callable[[str], None], tic: float, quiet: bool = False) -> Compiled:
-    """The library ``key`` of ``fun`` (built from ``source`` if it is not valid; with
-    ``values``, the constants of a lifted ``fun`` bound), loaded and checked against
-    ``fun``; uncompiled with the reason if anything fails (said unless ``quiet``). A
-    lifted library compiled here that computes something else is removed."""
+          say: Callable[[str], None], tic: float, quiet: bool = False,
+          flags: tuple[str, ...] | None = None) -> Compiled:
+    """The library ``key`` of ``fun`` (built from ``source`` with ``flags``, default
+    the settings', if it is not valid; with ``values``, the constants of a lifted
+    ``fun`` bound), loaded and checked against ``fun``; uncompiled with the reason if
+    anything fails (said unless ``quiet``). A lifted library compiled here that
+    computes something else is removed."""
     lib = _library(settings, fun, key)
     status = "cached"
     try:
@@ -472,7 +510,7 @@ def _load(fun: ca.Function, source: str | None, key: str, settings: Compiler, cc
                 source = _source(lifted[0], derivatives, second_order, jacobian)
             status = "compiled"
             say(f"compiling {fun.name()} to C (once for this model; cached in {lib.parent})")
-            _build(source, lib, cc, settings.flags)
+            _build(source, lib, cc, settings.flags if flags is None else flags)
         ext = ca.external(fun.name(), str(lib))
         if values is not None:
             ext = _bind(ext, values, fun, key)
@@ -487,3 +525,106 @@ def _load(fun: ca.Function, source: str | None, key: str, settings: Compiler, cc
             say(msg)
         return Compiled(fun, "uncompiled", time.perf_counter() - tic, message=msg)
     return Compiled(ext, status, time.perf_counter() - tic, lib)
+
+
+def _staged(fun: ca.Function, source: str | None, key: str, settings: Compiler, cc: str,
+            derivatives: bool, second_order: bool, jacobian: bool,
+            values: np.ndarray | None, say: Callable[[str], None], tic: float,
+            later: list | None, quiet: bool = False) -> Compiled:
+    """:func:`_load` of the library ``key``; if it is not in the cache and ``later`` is
+    a list, the quick build (:attr:`Compiler.quick_flags`) of the same source instead,
+    with an :class:`Upgrade` to ``key`` appended to ``later``."""
+    quick = settings.quick_flags
+    if (later is None or not quick or tuple(quick) == tuple(settings.flags) or source is None
+            or _valid(_library(settings, fun, key))):
+        return _load(fun, source, key, settings, cc, derivatives, second_order, jacobian,
+                     values, say, tic, quiet)
+    out = _load(fun, source, _key(source, cc, tuple(quick)), settings, cc, derivatives,
+                second_order, jacobian, values, say, tic, quiet, flags=tuple(quick))
+    if out.status != "uncompiled":
+        later.append(Upgrade(fun, source, key, settings, cc, derivatives, second_order,
+                             jacobian, values))
+    return out
+
+
+@dataclass
+class Upgrade:
+    """The build with :attr:`Compiler.flags` of a function that runs on its quick build
+    (:attr:`Compiler.quick_flags`) for now: the same C source, so the same values bit
+    for bit, faster a call.
+
+    :meth:`build` compiles it into the cache (a compiler process and files only, so it
+    can run in a background thread while CasADi works in another); :meth:`finish`
+    loads it and checks it against the function."""
+
+    fun: ca.Function
+    source: str
+    key: str
+    settings: Compiler
+    cc: str
+    derivatives: bool
+    second_order: bool
+    jacobian: bool
+    values: np.ndarray | None
+    seconds: float = 0.0
+    error: str = ""
+
+    @property
+    def path(self) -> Path:
+        """The optimised library."""
+        return _library(self.settings, self.fun, self.key)
+
+    def build(self) -> None:
+        """Compile the library unless it is in the cache; a failure is kept in
+        :attr:`error` (the quick build then stays)."""
+        tic = time.perf_counter()
+        try:
+            if not _valid(self.path):
+                _build(self.source, self.path, self.cc, tuple(self.settings.flags))
+        except (OSError, RuntimeError) as exc:
+            self.error = str(exc)
+        self.seconds = time.perf_counter() - tic
+
+    def finish(self) -> Compiled | None:
+        """The optimised function, loaded and checked, or None if its build failed or it
+        does not compute what the function computes (a lifted library that does not is
+        removed)."""
+        if self.error or not _valid(self.path):
+            return None
+        tic = time.perf_counter()
+        out = _load(self.fun, self.source, self.key, self.settings, self.cc,
+                    self.derivatives, self.second_order, self.jacobian, self.values,
+                    lambda msg: None, tic, quiet=True)
+        if out.status == "uncompiled":
+            if self.values is not None:
+                self.path.unlink(missing_ok=True)
+                self.path.with_name(self.path.name + ".sha256").unlink(missing_ok=True)
+            return None
+        return Compiled(out.function, "compiled", self.seconds + out.seconds, out.path)
+
+
+#: The process's background builder: one thread, so one compiler process at a time
+#: beside a solve on the other core; library path -> its build, so that an upgrade of
+#: a library already being built (the next design of a sweep) shares that build.
+_BUILDER: list = []
+_BUILDING: dict[str, Future] = {}
+_BUILDING_LOCK = threading.Lock()
+
+
+def build_later(upgrade: Upgrade) -> Future:
+    """``upgrade.build()`` in the process's background builder (started on first use;
+    its thread is joined when the interpreter exits, so a build in progress is
+    finished, never left half-written). A library already being built, or built
+    by this process, is not built again: the future of that build is returned."""
+    with _BUILDING_LOCK:
+        key = str(upgrade.path)
+        fut = _BUILDING.get(key)
+        # a build that was cancelled, or that is done but whose library is not valid
+        # (it failed, or the cache was cleared since) is started again
+        if fut is not None and not fut.cancelled() and not (fut.done() and
+                                                            not _valid(upgrade.path)):
+            return fut
+        if not _BUILDER:
+            _BUILDER.append(ThreadPoolExecutor(1, thread_name_prefix="golfpin-cc"))
+        fut = _BUILDING[key] = _BUILDER[0].submit(upgrade.build)
+        return fut

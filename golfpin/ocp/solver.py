@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from golfpin.ocp.compiled import Compiler, compile_function
+from golfpin.ocp.compiled import BACKGROUND_ENV, Compiler, build_later, compile_function
 from golfpin.ocp.guess import initial_guess, multiplier_guess
 from golfpin.ocp.hessian import point_hessian
 from golfpin.ocp.ipopt import Ipopt, Progress, printer
@@ -34,21 +34,81 @@ def _settings(compiler: Compiler | bool | None) -> Compiler:
     return compiler if isinstance(compiler, Compiler) else Compiler(enabled=compiler is not False)
 
 
-def _compile_jobs(jobs: list, settings: Compiler, notify) -> list:
+def _compile_jobs(jobs: list, settings: Compiler, notify, later: list | None = None) -> list:
     """``compile_function(fun, settings, **kwargs)`` for every ``(fun, kwargs)`` of
     ``jobs``, as many at once as the machine has cores (each runs its own compiler
-    process), in order."""
+    process), in order. With ``later`` (a list), each job may leave its optimised
+    build for later (:attr:`Compiler.quick_flags`): ``later`` gets one list per job,
+    of its :class:`~golfpin.ocp.compiled.Upgrade` (empty if none)."""
+    pending = [None if later is None else [] for _ in jobs]
+
+    def run(k: int):
+        f, kw = jobs[k]
+        return compile_function(f, settings, notify=notify, later=pending[k], **kw)
+
     workers = max(1, min(len(jobs), os.cpu_count() or 1))
     if workers == 1:
-        return [compile_function(f, settings, notify=notify, **kw) for f, kw in jobs]
-    with ThreadPoolExecutor(workers) as pool:
-        return list(pool.map(lambda job: compile_function(job[0], settings, notify=notify,
-                                                          **job[1]), jobs))
+        out = [run(k) for k in range(len(jobs))]
+    else:
+        with ThreadPoolExecutor(workers) as pool:
+            out = list(pool.map(run, range(len(jobs))))
+    if later is not None:
+        later.extend(pending)
+    return out
+
+
+class _Background:
+    """The optimised builds left for later by :func:`_compile` (``later``), compiled one
+    after another by the process's background builder
+    (:func:`~golfpin.ocp.compiled.build_later`) while the solve runs on the other
+    core, and swapped in between two NLPs as they are ready. A quick build and its
+    optimised one are the same C source, so they compute the same values bit for bit
+    (tested): a swap changes no iterate, only the time a call. Builds not finished
+    when the solve returns go on in the background (the next solve of the model, e.g.
+    a sweep's next design, swaps them in when ready; the interpreter waits for them
+    at exit)."""
+
+    def __init__(self, later: list):
+        self._pending = list(later)  # ((phase, kind), Upgrade), longest compile first
+        self._futures = [build_later(up) for _, up in self._pending]
+
+    def swap(self, functions: dict, estimators: dict, hessians: dict, jacobians: dict,
+             report: dict) -> None:
+        """Swap in every optimised build that is ready (and checks out)."""
+        keep = []
+        for (key, up), fut in zip(self._pending, self._futures, strict=True):
+            if not fut.done():
+                keep.append(((key, up), fut))
+                continue
+            c = up.finish()
+            if c is None:  # its build or check failed: the quick build stays
+                continue
+            name, kind = key
+            if kind == "point":
+                if estimators.get(name) is functions[name][0]:
+                    estimators[name] = c.function
+                functions[name] = (c.function, functions[name][1])
+                report[name]["library"] = str(c.path)
+            elif kind == "estimate":
+                estimators[name] = c.function
+            elif kind == "hessian":
+                hessians[name] = c.function
+            else:
+                jacobians[name] = c.function
+            report[name]["seconds"] += c.seconds
+        self._pending = [p for p, _ in keep]
+        self._futures = [f for _, f in keep]
+
+    def cancel(self) -> None:
+        """Drop the builds not started yet (after Ctrl-C: the process should exit
+        without compiling for minutes; a build in progress still finishes)."""
+        for fut in self._futures:
+            fut.cancel()
 
 
 def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
              second_order: bool = True, hessians: bool = False, jacobians: bool = False,
-             defects: str = "differential"):
+             defects: str = "differential", later: list | None = None):
     """Per phase the point function and the mesh error estimate's function, and
     (``hessians``, ``jacobians``) the per-point Hessian of the Lagrangian and the
     per-point constraint Jacobian, compiled where possible, all at once (the
@@ -63,7 +123,12 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
     Hessian cannot be compiled gets its point function compiled again with them (and
     its Jacobian), so that CasADi can differentiate it; a per-point Jacobian that
     cannot be compiled is used in its SX form. ``report[phase]["seconds"]`` sums the
-    phase's compile jobs (they run in parallel, so the sum can exceed the wall time)."""
+    phase's compile jobs (they run in parallel, so the sum can exceed the wall time).
+
+    ``later``, optional: a list that gets ``((phase, kind), Upgrade)`` for every
+    function built quickly for now (:attr:`Compiler.quick_flags`), longest compile
+    first, ``kind`` one of ``"point"``, ``"estimate"``, ``"hessian"``,
+    ``"jacobian"`` (:class:`_Background` runs and swaps them in)."""
     settings = _settings(compiler)
     sources = {ph.name: ph.point_function() for ph in problem.phases}
     per_point = (hessians or jacobians) and settings.enabled and settings.compiler() is not None
@@ -94,8 +159,12 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
     # 0.8, error estimate 0.3)
     rank = {"hessian": 0, "jacobian": 1, "point": 2, "estimate": 3}
     order = sorted(jobs, key=lambda key: rank[key[1]])
-    done = dict(zip(order, _compile_jobs([jobs[k] for k in order], settings, notify),
-                    strict=True))
+    pending: list | None = None if later is None else []
+    done = dict(zip(order, _compile_jobs([jobs[k] for k in order], settings, notify,
+                                         pending), strict=True))
+    if later is not None:
+        later.extend((key, up) for key, ups in zip(order, pending, strict=True)
+                     for up in ups)
     functions, estimators, report, point_hessians, point_jacobians = {}, {}, {}, {}, {}
     for ph in problem.phases:
         name, (fun, paths) = ph.name, sources[ph.name]
@@ -217,9 +286,15 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
     # (the transcription's own condition), so they are compiled without them
     assembled = bool(assembled_hessian) and not expand and not any(
         ph.integrals for ph in problem.phases)
+    # with a core to spare, a function not in the cache is built quickly for the first
+    # meshes and optimised in the background (Compiler.quick_flags)
+    spare = (os.cpu_count() or 1) > 1 and os.environ.get(BACKGROUND_ENV, "1") != "0"
+    later: list | None = [] if spare else None
     functions, estimators, compilation, hessians, jacobians = _compile(
         problem, compiler, print if verbose else None, second_order=not assembled,
-        hessians=assembled, jacobians=assembled and assembled_jacobian, defects=defects)
+        hessians=assembled, jacobians=assembled and assembled_jacobian, defects=defects,
+        later=later)
+    background = _Background(later or [])
     meshes = {ph.name: ph.method.mesh() for ph in problem.phases}
     if verbose:
         for name, c in compilation.items():
@@ -238,6 +313,7 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
     try:
         for it in range(settings.max_iterations + 1):
             tic, cpu = _time.perf_counter(), _time.process_time()
+            background.swap(functions, estimators, hessians, jacobians, compilation)
             tr = Transcription(problem, meshes, expand=expand, ipopt=ipopt, functions=functions,
                                casadi_options=casadi_options, point_hessians=hessians,
                                assembled_hessian=assembled_hessian, defects=defects,
@@ -279,10 +355,12 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
             previous = (tr, out)
     except KeyboardInterrupt:  # between NLPs (building, error estimate): keep the last one
         if not phases or out is None:
+            background.cancel()
             raise
         out.success, out.status = False, "interrupted"
         out.message = "(Ctrl-C between mesh iterations)"
     if out.status == "interrupted":
+        background.cancel()
         msg = (f"interrupted (Ctrl-C) on mesh iteration {it} {out.message}; the last "
                "iterate is kept").replace("  ", " ")
     elif not out.success:

@@ -49,8 +49,11 @@ from golfpin.sweep.worker import DesignTask, solve_design
 TABLE_INTERVAL = 2.0
 #: Seconds between the driver's checks of its designs in flight (and of Ctrl-C).
 POLL_INTERVAL = 0.05
-#: Environment of every local worker process.
-WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+#: Environment of every local worker process: one thread each, and no background
+#: compiles (one worker per core leaves no core to spare for them: the quick sweep
+#: ran 19.5 against 19.3 designs/min with them, README Speed).
+WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+              "GOLFPIN_BACKGROUND_COMPILE": "0"}
 
 
 @dataclass

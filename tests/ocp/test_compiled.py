@@ -16,8 +16,9 @@ needs_cc = pytest.mark.skipif(Compiler().compiler() is None, reason="no C compil
 
 
 def _cc(cache_dir, **kwargs) -> Compiler:
-    """A compiler into ``cache_dir`` at -O0 (the tests check behaviour, not speed)."""
-    return Compiler(cache_dir=cache_dir, flags=("-O0",), **kwargs)
+    """A compiler into ``cache_dir`` at -O0, at once (the tests check behaviour, not
+    speed)."""
+    return Compiler(cache_dir=cache_dir, flags=("-O0",), quick_flags=None, **kwargs)
 
 
 def _small() -> ca.Function:
@@ -510,3 +511,119 @@ def test_a_library_with_second_derivatives_keeps_its_constants_in_the_code(tmp_p
     b = compile_function(ca.Function("d", [x], [3.5 * ca.sin(x)]), _cc(tmp_path))
     assert a.path != b.path and external_of(a.function) is a.function
     assert not list(tmp_path.glob("d-*.constants.json"))
+
+
+def _staged(cache_dir) -> Compiler:
+    """A compiler whose optimised build (-O1) waits for later, behind a quick one (-O0)."""
+    return Compiler(cache_dir=cache_dir, flags=("-O1",), quick_flags=("-O0",))
+
+
+@needs_cc
+@pytest.mark.parametrize("parametric", [True, False])
+def test_the_quick_build_and_its_optimised_one_compute_the_same_values_bit_for_bit(
+        tmp_path, parametric):
+    """Not in the cache, a function is built quickly and its optimised build is left
+    for later: the same C source, so every value is equal bit for bit (what lets the
+    solver swap one for the other between two NLPs); once built, the optimised
+    library is what the next compile loads."""
+    from golfpin.ocp.compiled import Upgrade
+
+    f = _many_ops()
+    settings = Compiler(cache_dir=tmp_path, flags=("-O1",), quick_flags=("-O0",),
+                        parametric=parametric)
+    later: list = []
+    quick = compile_function(f, settings, derivatives=False, later=later)
+    assert quick.status == "compiled" and len(later) == 1
+    (up,) = later
+    assert isinstance(up, Upgrade) and not up.path.exists()
+    up.build()
+    best = up.finish()
+    assert best is not None and best.status == "compiled" and best.path == up.path
+    assert best.path != quick.path
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        x, y = rng.uniform(-3, 3, 3), rng.uniform(-3, 3, 2)
+        a, b, want = quick.function(x, y), best.function(x, y), f(x, y)
+        for qa, ob, w in zip(a, b, want, strict=True):
+            np.testing.assert_array_equal(np.asarray(qa), np.asarray(ob))
+            np.testing.assert_array_equal(np.asarray(ob), np.asarray(w))
+    again: list = []
+    cached = compile_function(f, settings, derivatives=False, later=again)
+    assert cached.status == "cached" and cached.path == best.path and again == []
+
+
+@needs_cc
+def test_an_optimised_build_that_fails_leaves_the_quick_one(tmp_path):
+    """A compiler flag that the optimised build cannot take: its build fails in the
+    background, the quick build stays and the solve meets the published optimum."""
+    from golfpin.ocp.compiled import Upgrade
+
+    settings = Compiler(cache_dir=tmp_path, flags=("-O1", "-fno-such-option-golfpin"),
+                        quick_flags=("-O0",))
+    later: list = []
+    quick = compile_function(_many_ops(), settings, derivatives=False, later=later)
+    (up,) = later
+    assert isinstance(up, Upgrade)
+    up.build()
+    assert "failed" in up.error and up.finish() is None
+    assert quick.status == "compiled"
+    sol = P.brachistochrone().solve(refinement=False, verbose=False, compiler=settings)
+    assert sol.success and all(c["status"] == "compiled" for c in sol.compilation.values())
+    assert sol.objective == pytest.approx(1.8016, abs=5e-5)  # dymos' published tf
+
+
+@needs_cc
+def test_a_solve_from_an_empty_cache_is_the_same_as_from_a_warm_one(tmp_path, monkeypatch):
+    """From an empty cache the solver starts on the quick builds and swaps in the
+    optimised ones between meshes as they are ready: the same iterates as a run that
+    finds everything optimised in the cache (the same Ipopt iterations and solution to
+    the last bit), and the optimised libraries are in the cache when it returns."""
+    import golfpin.ocp.solver as solver
+
+    swaps = []
+    real = solver._Background.swap
+
+    def counting(self, *args):  # the first mesh on the quick builds, the others not
+        if swaps:
+            for fut in self._futures:
+                fut.result()
+        before = len(self._pending)
+        real(self, *args)
+        swaps.append(before - len(self._pending))
+
+    monkeypatch.setattr(solver._Background, "swap", counting)
+    monkeypatch.setattr(solver.os, "cpu_count", lambda: 2)
+    monkeypatch.delenv("GOLFPIN_BACKGROUND_COMPILE", raising=False)
+    settings = _staged(tmp_path)
+    cold = P.brachistochrone().solve(verbose=False, compiler=settings)
+    assert swaps[0] == 0 and sum(swaps) > 0  # swapped in after the first mesh
+    swaps.clear()
+    warm = P.brachistochrone().solve(verbose=False, compiler=settings)
+    assert sum(swaps) == 0 and all(c["status"] == "cached" for c in warm.compilation.values())
+    assert cold.success and cold.iterations == warm.iterations
+    assert cold.objective == warm.objective
+    for ph in cold.phases:
+        np.testing.assert_array_equal(cold[ph].state_matrix, warm[ph].state_matrix)
+        np.testing.assert_array_equal(cold[ph].control_matrix, warm[ph].control_matrix)
+    assert cold.objective == pytest.approx(1.8016, abs=5e-5)  # dymos' published tf
+
+
+@needs_cc
+def test_a_process_without_a_core_to_spare_builds_the_optimised_libraries_at_once(
+        tmp_path, monkeypatch):
+    """A sweep's worker (one per core) sets GOLFPIN_BACKGROUND_COMPILE=0: nothing is
+    left for later, every library in the cache is the optimised build."""
+    import golfpin.ocp.solver as solver
+
+    def refuse(up):
+        raise AssertionError("a build was left for later")
+
+    monkeypatch.setattr(solver, "build_later", refuse)
+    monkeypatch.setenv("GOLFPIN_BACKGROUND_COMPILE", "0")
+    sol = P.brachistochrone().solve(verbose=False, compiler=_staged(tmp_path))
+    assert sol.objective == pytest.approx(1.8016, abs=5e-5)  # dymos' published tf
+    assert all(c["status"] == "compiled" for c in sol.compilation.values())
+    monkeypatch.delenv("GOLFPIN_BACKGROUND_COMPILE")
+    monkeypatch.setattr(solver.os, "cpu_count", lambda: 2)
+    again = P.brachistochrone().solve(verbose=False, compiler=_staged(tmp_path))
+    assert all(c["status"] == "cached" for c in again.compilation.values())
