@@ -17,7 +17,9 @@ Wall times on a shared machine depend on its load; the CPU time of the process
 (printed too; one thread with the default ``--threads 1``) much less so.
 ``--threads 0`` leaves the BLAS threads to the environment. The solve uses the same
 settings as ``golfpin.swing.solve_swing`` (built here so that the levers can be
-switched); its carry is printed so runs can be compared.
+switched); its carry is printed so runs can be compared. After each compiled run it
+says whether issue 13's goals are met (:data:`GOALS`: 20 s from an empty compiled
+cache, 10 s with it warm, 1 s to the end of the first mesh) and where the time went.
 """
 
 from __future__ import annotations
@@ -228,6 +230,53 @@ def show(label: str, r: dict) -> None:
           f"{'converged' if r['mesh_converged'] else 'NOT converged'}")
 
 
+#: Issue 13's goals on a 2-core machine, s: the whole default optimisation from an
+#: empty compiled cache and with it warm, and the first mesh (setup, compiling and
+#: loading, and mesh 0).
+GOALS = {"cold": 20.0, "warm": 10.0, "first_mesh": 1.0}
+
+
+def goals(r: dict) -> dict:
+    """The run's figures against :data:`GOALS`, and where its time went."""
+    cold = any(c.get("status") == "compiled" for c in r["compilation"].values())
+    kind = "cold" if cold else "warm"
+    tot = {k: sum(m[k] for m in r["mesh"]) for k in
+           ("build_s", "functions_s", "linear_algebra_s", "other_s")}
+    m0 = r["mesh"][0]
+    its = max(r["ipopt_iterations"], 1)
+    return {"run": kind, "limit_s": GOALS[kind], "total_s": r["total_s"],
+            "met": r["total_s"] <= GOALS[kind],
+            "first_mesh_limit_s": GOALS["first_mesh"], "first_mesh_s": r["first_mesh_s"],
+            "first_mesh_met": r["first_mesh_s"] <= GOALS["first_mesh"],
+            "where_s": {"linear algebra": tot["linear_algebra_s"],
+                        "building the NLPs": tot["build_s"],
+                        "function evaluations": tot["functions_s"],
+                        "compiling and loading": r["compile_s"],
+                        "setup and guess": r["setup_and_guess_s"],
+                        "error estimates, guesses, rest": tot["other_s"]},
+            "linear_algebra_per_iteration_s": tot["linear_algebra_s"] / its,
+            "first_mesh_iterations": m0["nlp_iterations"],
+            "first_mesh_linear_algebra_s": m0["linear_algebra_s"],
+            "first_mesh_functions_s": m0["functions_s"]}
+
+
+def show_goals(g: dict) -> None:
+    def verdict(met: bool) -> str:
+        return "met" if met else "not reached"
+
+    where = ", ".join(f"{k} {v:.2f} s ({100 * v / g['total_s']:.0f} %)"
+                      for k, v in sorted(g["where_s"].items(), key=lambda kv: -kv[1]))
+    n0 = max(g["first_mesh_iterations"], 1)
+    print(f"goals (issue 13): {g['run']} run {g['total_s']:.2f} s against {g['limit_s']:g} s: "
+          f"{verdict(g['met'])}; first mesh {g['first_mesh_s']:.2f} s against "
+          f"{g['first_mesh_limit_s']:g} s: {verdict(g['first_mesh_met'])} "
+          f"({g['first_mesh_iterations']} Ipopt iterations, "
+          f"{1e3 * g['first_mesh_linear_algebra_s'] / n0:.1f} ms of linear algebra and "
+          f"{1e3 * g['first_mesh_functions_s'] / n0:.1f} ms of functions an iteration)")
+    print(f"where the time goes: {where}; linear algebra "
+          f"{1e3 * g['linear_algebra_per_iteration_s']:.0f} ms an Ipopt iteration")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("bench-results/swing.json"))
@@ -303,9 +352,13 @@ def main() -> None:
         runs = []
         for i in range(args.runs):
             r = run(problem, args, cache)
+            compiled = any(c.get("status") == "compiled" for c in r["compilation"].values())
             label = ("uncompiled" if args.no_compile else
-                     "cold cache" if i == 0 and args.cache is None else "warm cache")
+                     "cold cache" if compiled else "warm cache")
             show(f"run {i + 1} ({label})", r)
+            if not args.no_compile:
+                r["goals"] = goals(r)
+                show_goals(r["goals"])
             runs.append({"label": label, **r})
     out = {"machine": platform.platform(), "processor": platform.processor(),
            "cpu": _cpu_model(), "blas": blas_config(),
