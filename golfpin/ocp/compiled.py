@@ -51,9 +51,13 @@ background thread: one compiler process beside the solve, which runs on one core
 and swaps each in between two NLPs when it is ready. gcc keeps IEEE arithmetic at
 every level (no ``-ffast-math``, no fused multiply-add: ``-ffp-contract=off``), so
 both builds compute the same values bit for bit (tested) and a swap changes no
-iterate. Measured on the default swing from an empty cache: compiling and loading
-1.3 to 1.9 s against 3.4 to 3.9 s (README, Speed). A process with no core to spare
-(``GOLFPIN_BACKGROUND_COMPILE=0``, set for a sweep's workers) builds at ``-O1`` at
+iterate; an optimised build that differs from its quick one in any bit at three
+fixed points (other flags) is not swapped in, and one that fails its check is
+removed from the cache. Once swapped in, the quick library is removed (the cache
+keeps one library per function). Measured on the default swing from an empty cache:
+compiling and loading 1.5 to 1.7 s against 3.2 to 3.7 s, the whole run 1.2 s less
+(README, Speed). A process with no core to spare (one core, or
+``GOLFPIN_BACKGROUND_COMPILE=0``, set for a sweep's workers) builds at ``-O1`` at
 once.
 
 The cache is keyed by the SHA-256 of the generated C source, the compiler command
@@ -96,7 +100,7 @@ import casadi as ca
 import numpy as np
 
 __all__ = ["Compiled", "Compiler", "Upgrade", "build_later", "compile_function",
-           "default_cache_dir", "external_of", "lift_constants", "mapped"]
+           "default_cache_dir", "external_of", "lift_constants", "mapped", "spare_core"]
 
 CACHE_ENV = "GOLFPIN_CACHE_DIR"
 #: Set to ``0`` where a process has no core to spare for background builds (a sweep's
@@ -134,11 +138,12 @@ class Compiler:
         The C compiler (default ``$CC``, else ``gcc``).
     flags : tuple of str
         Compiler flags. ``-O1`` (default): the Hessian kernel of the swing runs
-        within 1 % of ``-O2`` and compiles in about 60 % of the time (measured:
-        5 s against 8 s; ``-O0`` compiles in 1 s but runs 1.7x slower).
-        ``-ffp-contract=off``: no multiply and add fused into one rounding (which
-        gcc does by default on targets with FMA, e.g. ARM), so that every build
-        computes what CasADi's own evaluation computes, bit for bit.
+        within 1 % of ``-O2`` and compiles in about 60 % of the time (measured in the
+        fourth session: 5 s against 8 s; today's per-point Hessian 3 s, ``-O0`` 1 s
+        but 1.7x slower a call). ``-ffp-contract=off``: no multiply and add fused
+        into one rounding (gcc fuses them from ``-O2`` on targets with FMA, e.g.
+        with ``-march=native``), so that the quick and the optimised build compute
+        the same values bit for bit.
     parametric : bool
         Compile a function's numeric constants as an input (default True; module
         docstring): a model that differs only in its numbers (a taller golfer, a
@@ -533,29 +538,46 @@ def _staged(fun: ca.Function, source: str | None, key: str, settings: Compiler, 
             later: list | None, quiet: bool = False) -> Compiled:
     """:func:`_load` of the library ``key``; if it is not in the cache and ``later`` is
     a list, the quick build (:attr:`Compiler.quick_flags`) of the same source instead,
-    with an :class:`Upgrade` to ``key`` appended to ``later``."""
+    with an :class:`Upgrade` to ``key`` appended to ``later`` (if the quick build
+    fails, the library ``key`` at once)."""
     quick = settings.quick_flags
-    if (later is None or not quick or tuple(quick) == tuple(settings.flags) or source is None
-            or _valid(_library(settings, fun, key))):
-        return _load(fun, source, key, settings, cc, derivatives, second_order, jacobian,
-                     values, say, tic, quiet)
-    out = _load(fun, source, _key(source, cc, tuple(quick)), settings, cc, derivatives,
-                second_order, jacobian, values, say, tic, quiet, flags=tuple(quick))
-    if out.status != "uncompiled":
-        later.append(Upgrade(fun, source, key, settings, cc, derivatives, second_order,
-                             jacobian, values))
-    return out
+    if not (later is None or not quick or tuple(quick) == tuple(settings.flags)
+            or source is None or _valid(_library(settings, fun, key))):
+        quick_key = _key(source, cc, tuple(quick))
+        out = _load(fun, source, quick_key, settings, cc, derivatives, second_order,
+                    jacobian, values, say, tic, True, flags=tuple(quick))
+        if out.status != "uncompiled":
+            later.append(Upgrade(fun, source, key, settings, cc, derivatives, second_order,
+                                 jacobian, values, out.function, out.path))
+            return out
+    return _load(fun, source, key, settings, cc, derivatives, second_order, jacobian,
+                 values, say, tic, quiet)
+
+
+def _identical(a: ca.Function, b: ca.Function, fun: ca.Function) -> bool:
+    """``a`` and ``b`` (with ``fun``'s signature) give the same values bit for bit at
+    three fixed points."""
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        args = [rng.uniform(-0.9, 0.9, fun.size_in(i)) for i in range(fun.n_in())]
+        for x, y in zip(a.call(args), b.call(args), strict=True):
+            if not np.array_equal(np.asarray(x), np.asarray(y), equal_nan=True):
+                return False
+    return True
 
 
 @dataclass
 class Upgrade:
     """The build with :attr:`Compiler.flags` of a function that runs on its quick build
-    (:attr:`Compiler.quick_flags`) for now: the same C source, so the same values bit
-    for bit, faster a call.
+    (:attr:`Compiler.quick_flags`) for now: the same C source, faster a call.
 
-    :meth:`build` compiles it into the cache (a compiler process and files only, so it
-    can run in a background thread while CasADi works in another); :meth:`finish`
-    loads it and checks it against the function."""
+    :meth:`build` compiles it into the cache (a compiler process and files, no CasADi,
+    so it can run in a background thread while CasADi works in another);
+    :meth:`finish` loads it and checks it against the function and, bit for bit,
+    against the quick build (with the default flags gcc keeps IEEE arithmetic at both
+    levels; with flags that let it reassociate or fuse operations the two could differ
+    in their last bits, and a swap would make a solve's iterates depend on when the
+    build finished)."""
 
     fun: ca.Function
     source: str
@@ -566,13 +588,13 @@ class Upgrade:
     second_order: bool
     jacobian: bool
     values: np.ndarray | None
+    quick: ca.Function | None = None
+    quick_path: Path | None = None
     seconds: float = 0.0
     error: str = ""
 
-    @property
-    def path(self) -> Path:
-        """The optimised library."""
-        return _library(self.settings, self.fun, self.key)
+    def __post_init__(self):
+        self.path = _library(self.settings, self.fun, self.key)  # the optimised library
 
     def build(self) -> None:
         """Compile the library unless it is in the cache; a failure is kept in
@@ -586,9 +608,11 @@ class Upgrade:
         self.seconds = time.perf_counter() - tic
 
     def finish(self) -> Compiled | None:
-        """The optimised function, loaded and checked, or None if its build failed or it
-        does not compute what the function computes (a lifted library that does not is
-        removed)."""
+        """The optimised function, loaded and checked, or None if its build failed, or
+        it does not compute what the function computes (then it is removed from the
+        cache, so that the next run builds it again), or it differs from the quick
+        build in any bit. Once swapped in, the quick library is removed from the cache
+        (the optimised one replaces it for every later run)."""
         if self.error or not _valid(self.path):
             return None
         tic = time.perf_counter()
@@ -596,26 +620,77 @@ class Upgrade:
                     self.derivatives, self.second_order, self.jacobian, self.values,
                     lambda msg: None, tic, quiet=True)
         if out.status == "uncompiled":
-            if self.values is not None:
-                self.path.unlink(missing_ok=True)
-                self.path.with_name(self.path.name + ".sha256").unlink(missing_ok=True)
+            _remove(self.path)
             return None
+        if self.quick is not None and not _identical(out.function, self.quick, self.fun):
+            return None
+        if self.quick_path is not None and self.quick_path != self.path:
+            _remove(self.quick_path)
         return Compiled(out.function, "compiled", self.seconds + out.seconds, out.path)
 
 
-#: The process's background builder: one thread, so one compiler process at a time
-#: beside a solve on the other core; library path -> its build, so that an upgrade of
-#: a library already being built (the next design of a sweep) shares that build.
+def _remove(lib: Path) -> None:
+    lib.unlink(missing_ok=True)
+    lib.with_name(lib.name + ".sha256").unlink(missing_ok=True)
+
+
+def _cores() -> int:
+    """Cores this process may run on (its CPU affinity where the platform has it)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # macOS, Windows
+        return os.cpu_count() or 1
+
+
+def spare_core() -> bool:
+    """True if this process has a core to spare for background builds: more than one
+    core, and not ``GOLFPIN_BACKGROUND_COMPILE=0`` (:data:`BACKGROUND_ENV`)."""
+    return _cores() > 1 and os.environ.get(BACKGROUND_ENV, "1") != "0"
+
+
+#: The process's background builds: while the main thread runs, one at a time (one
+#: compiler process beside a solve on the other core); library path -> its build, so
+#: that an upgrade of a library already being built (the next solve of the model)
+#: shares that build.
 _BUILDER: list = []
 _BUILDING: dict[str, Future] = {}
 _BUILDING_LOCK = threading.Lock()
+_ONE_AT_A_TIME = threading.Semaphore(1)
+
+
+def _reset_after_fork() -> None:
+    """A forked child has none of its parent's threads: start afresh."""
+    global _BUILDING_LOCK, _ONE_AT_A_TIME
+    _BUILDER.clear()
+    _BUILDING.clear()
+    _BUILDING_LOCK = threading.Lock()
+    _ONE_AT_A_TIME = threading.Semaphore(1)
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_reset_after_fork)
+
+
+def _run(upgrade: Upgrade) -> None:
+    """``upgrade.build()``, one at a time while the main thread runs; once it has
+    finished (the interpreter exits and waits for the builds), the rest at once."""
+    main = threading.main_thread()
+    while main.is_alive():
+        if _ONE_AT_A_TIME.acquire(timeout=0.2):
+            try:
+                upgrade.build()
+            finally:
+                _ONE_AT_A_TIME.release()
+            return
+    upgrade.build()
 
 
 def build_later(upgrade: Upgrade) -> Future:
-    """``upgrade.build()`` in the process's background builder (started on first use;
-    its thread is joined when the interpreter exits, so a build in progress is
-    finished, never left half-written). A library already being built, or built
-    by this process, is not built again: the future of that build is returned."""
+    """``upgrade.build()`` in the background (threads started on first use and joined
+    when the interpreter exits, so that no build is left half-written: the builds
+    still queued then run side by side, one per core). A library already being built,
+    or built by this process, is not built again: the future of that build is
+    returned."""
     with _BUILDING_LOCK:
         key = str(upgrade.path)
         fut = _BUILDING.get(key)
@@ -625,6 +700,7 @@ def build_later(upgrade: Upgrade) -> Future:
                                                             not _valid(upgrade.path)):
             return fut
         if not _BUILDER:
-            _BUILDER.append(ThreadPoolExecutor(1, thread_name_prefix="golfpin-cc"))
-        fut = _BUILDING[key] = _BUILDER[0].submit(upgrade.build)
+            _BUILDER.append(ThreadPoolExecutor(max(_cores(), 1),
+                                               thread_name_prefix="golfpin-cc"))
+        fut = _BUILDING[key] = _BUILDER[0].submit(_run, upgrade)
         return fut

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from golfpin.ocp.compiled import BACKGROUND_ENV, Compiler, build_later, compile_function
+from golfpin.ocp.compiled import Compiler, build_later, compile_function, spare_core
 from golfpin.ocp.guess import initial_guess, multiplier_guess
 from golfpin.ocp.hessian import point_hessian
 from golfpin.ocp.ipopt import Ipopt, Progress, printer
@@ -64,9 +64,10 @@ class _Background:
     core, and swapped in between two NLPs as they are ready. A quick build and its
     optimised one are the same C source, so they compute the same values bit for bit
     (tested): a swap changes no iterate, only the time a call. Builds not finished
-    when the solve returns go on in the background (the next solve of the model, e.g.
-    a sweep's next design, swaps them in when ready; the interpreter waits for them
-    at exit)."""
+    when the solve returns go on in the background (the next solve of the model swaps
+    them in when ready); the interpreter waits for them at exit, the queued ones then
+    side by side (a single-mesh solve of the swing from an empty cache: about 3 s of
+    gcc after it returns)."""
 
     def __init__(self, later: list):
         self._pending = list(later)  # ((phase, kind), Upgrade), longest compile first
@@ -75,15 +76,19 @@ class _Background:
     def swap(self, functions: dict, estimators: dict, hessians: dict, jacobians: dict,
              report: dict) -> None:
         """Swap in every optimised build that is ready (and checks out)."""
+        installed = {"point": lambda n: functions[n][0], "estimate": estimators.get,
+                     "hessian": hessians.get, "jacobian": jacobians.get}
         keep = []
         for (key, up), fut in zip(self._pending, self._futures, strict=True):
             if not fut.done():
                 keep.append(((key, up), fut))
                 continue
+            name, kind = key
+            if installed[kind](name) is not up.quick:
+                continue  # its quick build is no longer the one in use
             c = up.finish()
             if c is None:  # its build or check failed: the quick build stays
                 continue
-            name, kind = key
             if kind == "point":
                 if estimators.get(name) is functions[name][0]:
                     estimators[name] = c.function
@@ -123,7 +128,8 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
     Hessian cannot be compiled gets its point function compiled again with them (and
     its Jacobian), so that CasADi can differentiate it; a per-point Jacobian that
     cannot be compiled is used in its SX form. ``report[phase]["seconds"]`` sums the
-    phase's compile jobs (they run in parallel, so the sum can exceed the wall time).
+    phase's compile jobs (they run in parallel, so the sum can exceed the wall time;
+    the solver adds an optimised build's seconds when it swaps it in).
 
     ``later``, optional: a list that gets ``((phase, kind), Upgrade)`` for every
     function built quickly for now (:attr:`Compiler.quick_flags`), longest compile
@@ -162,9 +168,7 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
     pending: list | None = None if later is None else []
     done = dict(zip(order, _compile_jobs([jobs[k] for k in order], settings, notify,
                                          pending), strict=True))
-    if later is not None:
-        later.extend((key, up) for key, ups in zip(order, pending, strict=True)
-                     for up in ups)
+    staged = [(key, up) for key, ups in zip(order, pending or [], strict=False) for up in ups]
     functions, estimators, report, point_hessians, point_jacobians = {}, {}, {}, {}, {}
     for ph in problem.phases:
         name, (fun, paths) = ph.name, sources[ph.name]
@@ -194,6 +198,14 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
                      status=full.status, message=full.message,
                      library=str(full.path) if full.path else None)
             functions[name] = (full.function, paths)
+    if later is not None:
+        # an upgrade replaces only the quick build it was made for: not a point library
+        # rebuilt with its second derivatives, nor the per-point functions of a phase
+        # whose point function is uncompiled (the transcription builds its own)
+        installed = {"point": lambda n: functions[n][0], "estimate": lambda n: estimators[n],
+                     "hessian": point_hessians.get, "jacobian": point_jacobians.get}
+        later.extend((key, up) for key, up in staged
+                     if installed[key[1]](key[0]) is up.quick)
     return functions, estimators, report, point_hessians, point_jacobians
 
 
@@ -288,8 +300,7 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
         ph.integrals for ph in problem.phases)
     # with a core to spare, a function not in the cache is built quickly for the first
     # meshes and optimised in the background (Compiler.quick_flags)
-    spare = (os.cpu_count() or 1) > 1 and os.environ.get(BACKGROUND_ENV, "1") != "0"
-    later: list | None = [] if spare else None
+    later: list | None = [] if spare_core() else None
     functions, estimators, compilation, hessians, jacobians = _compile(
         problem, compiler, print if verbose else None, second_order=not assembled,
         hessians=assembled, jacobians=assembled and assembled_jacobian, defects=defects,

@@ -87,7 +87,12 @@ def solve_design(task: DesignTask) -> dict:
         of the result directory; empty when the design raised before a result
         existed).
     """
+    from golfpin.ocp.compiled import BACKGROUND_ENV
+
     tic, cpu = time.perf_counter(), time.process_time()
+    # a worker has its core and no other to spare: no background compiles (also on a
+    # cluster not started by golfpin, whose workers lack golfpin's WORKER_ENV)
+    os.environ.setdefault(BACKGROUND_ENV, "0")
     out = {"index": task.index, "key": task.key, "status": "failed", "reason": "",
            "solver": {}, "metrics": {}, "files": {},
            "worker": f"{platform.node()}:{os.getpid()}"}

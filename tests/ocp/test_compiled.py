@@ -1,5 +1,6 @@
 """Compiled point functions: same NLP as uncompiled, a safe on-disk cache."""
 
+import dataclasses
 import subprocess
 import sys
 
@@ -513,62 +514,122 @@ def test_a_library_with_second_derivatives_keeps_its_constants_in_the_code(tmp_p
     assert not list(tmp_path.glob("d-*.constants.json"))
 
 
-def _staged(cache_dir) -> Compiler:
-    """A compiler whose optimised build (-O1) waits for later, behind a quick one (-O0)."""
-    return Compiler(cache_dir=cache_dir, flags=("-O1",), quick_flags=("-O0",))
+def _staged(cache_dir, **kwargs) -> Compiler:
+    """The default compiler's flags (-O1 later, behind a quick -O0 build) into
+    ``cache_dir``."""
+    return Compiler(cache_dir=cache_dir, **kwargs)
+
+
+def _waiting_swaps(monkeypatch, solver) -> list:
+    """Make the solver's swaps deterministic: the first mesh runs on the quick builds,
+    and before the second every background build has finished. Returns the list of
+    swaps made at each mesh."""
+    swaps: list = []
+    real = solver._Background.swap
+
+    def waiting(self, *args):
+        if swaps:
+            for fut in self._futures:
+                fut.result()
+        before = len(self._pending)
+        real(self, *args)
+        swaps.append(before - len(self._pending))
+
+    monkeypatch.setattr(solver._Background, "swap", waiting)
+    monkeypatch.setattr(solver, "spare_core", lambda: True)
+    return swaps
+
+
+def _values(fun, rng, n=200):
+    """``fun`` and its adjoint sweep (when the library has one) at ``n`` random points."""
+    out = []
+    for _ in range(n):
+        args = [rng.uniform(-3, 3, fun.size_in(i)) for i in range(fun.n_in())]
+        out.extend(np.asarray(v) for v in fun.call(args))
+    return out
 
 
 @needs_cc
-@pytest.mark.parametrize("parametric", [True, False])
+@pytest.mark.parametrize("parametric, derivatives", [(True, False), (False, False),
+                                                     (False, True)])
 def test_the_quick_build_and_its_optimised_one_compute_the_same_values_bit_for_bit(
-        tmp_path, parametric):
+        tmp_path, parametric, derivatives):
     """Not in the cache, a function is built quickly and its optimised build is left
-    for later: the same C source, so every value is equal bit for bit (what lets the
-    solver swap one for the other between two NLPs); once built, the optimised
-    library is what the next compile loads."""
+    for later: with the default flags the two compute the same values bit for bit, and
+    equal to CasADi's own evaluation (what lets the solver swap one for the other
+    between two NLPs), their derivatives too; once swapped in, the optimised library is
+    what the next compile loads and the quick one is gone from the cache."""
     from golfpin.ocp.compiled import Upgrade
 
     f = _many_ops()
-    settings = Compiler(cache_dir=tmp_path, flags=("-O1",), quick_flags=("-O0",),
-                        parametric=parametric)
+    settings = _staged(tmp_path, parametric=parametric)
     later: list = []
-    quick = compile_function(f, settings, derivatives=False, later=later)
+    quick = compile_function(f, settings, derivatives=derivatives, later=later)
     assert quick.status == "compiled" and len(later) == 1
     (up,) = later
     assert isinstance(up, Upgrade) and not up.path.exists()
     up.build()
     best = up.finish()
     assert best is not None and best.status == "compiled" and best.path == up.path
-    assert best.path != quick.path
-    rng = np.random.default_rng(11)
-    for _ in range(200):
-        x, y = rng.uniform(-3, 3, 3), rng.uniform(-3, 3, 2)
-        a, b, want = quick.function(x, y), best.function(x, y), f(x, y)
-        for qa, ob, w in zip(a, b, want, strict=True):
-            np.testing.assert_array_equal(np.asarray(qa), np.asarray(ob))
-            np.testing.assert_array_equal(np.asarray(ob), np.asarray(w))
+    assert best.path != quick.path and not quick.path.exists()
+    for a, b in ((quick.function, best.function), (best.function, f)):
+        for x, y in zip(_values(a, np.random.default_rng(11)),
+                        _values(b, np.random.default_rng(11)), strict=True):
+            np.testing.assert_array_equal(x, y)
+    if derivatives:  # the library's adjoint sweep and Jacobian, as CasADi asks for them
+        for member in (lambda g: g.reverse(1), lambda g: g.jacobian()):
+            for x, y in zip(_values(member(quick.function), np.random.default_rng(3), 20),
+                            _values(member(best.function), np.random.default_rng(3), 20),
+                            strict=True):
+                np.testing.assert_array_equal(x, y)
     again: list = []
-    cached = compile_function(f, settings, derivatives=False, later=again)
+    cached = compile_function(f, settings, derivatives=derivatives, later=again)
     assert cached.status == "cached" and cached.path == best.path and again == []
 
 
 @needs_cc
-def test_an_optimised_build_that_fails_leaves_the_quick_one(tmp_path):
-    """A compiler flag that the optimised build cannot take: its build fails in the
-    background, the quick build stays and the solve meets the published optimum."""
-    from golfpin.ocp.compiled import Upgrade
-
-    settings = Compiler(cache_dir=tmp_path, flags=("-O1", "-fno-such-option-golfpin"),
-                        quick_flags=("-O0",))
+def test_an_optimised_build_that_differs_in_a_bit_is_not_swapped_in(tmp_path):
+    """With flags that let gcc reorder or fuse arithmetic the optimised build could
+    differ from the quick one in its last bits: it is then not swapped in, so a solve's
+    iterates never depend on when a background build finished."""
+    f = _many_ops()
     later: list = []
-    quick = compile_function(_many_ops(), settings, derivatives=False, later=later)
+    compile_function(f, _staged(tmp_path), derivatives=False, later=later)
     (up,) = later
-    assert isinstance(up, Upgrade)
     up.build()
-    assert "failed" in up.error and up.finish() is None
-    assert quick.status == "compiled"
-    sol = P.brachistochrone().solve(refinement=False, verbose=False, compiler=settings)
+    x, y = ca.SX.sym("x", 3), ca.SX.sym("y", 2)
+    low, s = f(x, y)
+    up.quick = ca.Function("many", [x, y], [low, s * (1 + 2.0 ** -52)], ["x", "y"],
+                           ["low", "s"])
+    assert up.finish() is None
+
+
+@needs_cc
+def test_a_quick_build_that_fails_builds_the_optimised_one_at_once(tmp_path):
+    settings = _staged(tmp_path, quick_flags=("-O0", "-fno-such-option-golfpin"))
+    for parametric in (True, False):
+        later: list = []
+        c = compile_function(_many_ops(), dataclasses.replace(settings, parametric=parametric),
+                             derivatives=False, later=later)
+        assert c.status == "compiled" and later == []
+        x, y = [0.1, 0.5, -0.3], [0.2, 0.9]
+        for got, want in zip(c.function(x, y), _many_ops()(x, y), strict=True):
+            np.testing.assert_array_equal(np.asarray(got), np.asarray(want))
+
+
+@needs_cc
+def test_an_optimised_build_that_fails_leaves_the_quick_one(tmp_path, monkeypatch):
+    """A compiler flag that the optimised build cannot take: its builds fail in the
+    background, the solve stays on the quick builds on every mesh and meets the
+    published optimum."""
+    import golfpin.ocp.solver as solver
+
+    swaps = _waiting_swaps(monkeypatch, solver)
+    settings = _staged(tmp_path, flags=("-O1", "-fno-such-option-golfpin"))
+    sol = P.brachistochrone().solve(verbose=False, compiler=settings)
+    assert len(swaps) > 1 and sum(swaps) > 0  # the failed builds were looked at, dropped
     assert sol.success and all(c["status"] == "compiled" for c in sol.compilation.values())
+    assert all("-fno-such" not in (c["library"] or "") for c in sol.compilation.values())
     assert sol.objective == pytest.approx(1.8016, abs=5e-5)  # dymos' published tf
 
 
@@ -577,23 +638,10 @@ def test_a_solve_from_an_empty_cache_is_the_same_as_from_a_warm_one(tmp_path, mo
     """From an empty cache the solver starts on the quick builds and swaps in the
     optimised ones between meshes as they are ready: the same iterates as a run that
     finds everything optimised in the cache (the same Ipopt iterations and solution to
-    the last bit), and the optimised libraries are in the cache when it returns."""
+    the last bit)."""
     import golfpin.ocp.solver as solver
 
-    swaps = []
-    real = solver._Background.swap
-
-    def counting(self, *args):  # the first mesh on the quick builds, the others not
-        if swaps:
-            for fut in self._futures:
-                fut.result()
-        before = len(self._pending)
-        real(self, *args)
-        swaps.append(before - len(self._pending))
-
-    monkeypatch.setattr(solver._Background, "swap", counting)
-    monkeypatch.setattr(solver.os, "cpu_count", lambda: 2)
-    monkeypatch.delenv("GOLFPIN_BACKGROUND_COMPILE", raising=False)
+    swaps = _waiting_swaps(monkeypatch, solver)
     settings = _staged(tmp_path)
     cold = P.brachistochrone().solve(verbose=False, compiler=settings)
     assert swaps[0] == 0 and sum(swaps) > 0  # swapped in after the first mesh
@@ -609,21 +657,52 @@ def test_a_solve_from_an_empty_cache_is_the_same_as_from_a_warm_one(tmp_path, mo
 
 
 @needs_cc
+def test_a_point_library_rebuilt_with_second_derivatives_is_not_downgraded(
+        tmp_path, monkeypatch):
+    """A per-point Hessian that cannot be compiled brings the point library's second
+    derivatives back (compiled at once): the quick build of the library without them
+    has no upgrade left to swap in, and the solve is the uncompiled one's."""
+    import golfpin.ocp.solver as solver
+    from golfpin.ocp.compiled import Compiled
+
+    real = solver.compile_function
+
+    def refusing(fun, *args, **kwargs):
+        if fun.name().endswith("_hessian"):
+            return Compiled(fun, "uncompiled", 0.0, message="refused by the test")
+        return real(fun, *args, **kwargs)
+
+    monkeypatch.setattr(solver, "compile_function", refusing)
+    _waiting_swaps(monkeypatch, solver)
+    plain = P.brachistochrone().solve(verbose=False, compiler=False)
+    sol = P.brachistochrone().solve(verbose=False, compiler=_staged(tmp_path))
+    c = next(iter(sol.compilation.values()))
+    assert c["second_order"] is True and sol.success
+    assert sol.iterations == plain.iterations
+    assert sol.objective == pytest.approx(plain.objective, rel=1e-12)
+
+
+@needs_cc
 def test_a_process_without_a_core_to_spare_builds_the_optimised_libraries_at_once(
         tmp_path, monkeypatch):
     """A sweep's worker (one per core) sets GOLFPIN_BACKGROUND_COMPILE=0: nothing is
     left for later, every library in the cache is the optimised build."""
+    import golfpin.ocp.compiled as compiled
     import golfpin.ocp.solver as solver
 
     def refuse(up):
         raise AssertionError("a build was left for later")
 
     monkeypatch.setattr(solver, "build_later", refuse)
+    monkeypatch.setattr(compiled, "_cores", lambda: 2)
     monkeypatch.setenv("GOLFPIN_BACKGROUND_COMPILE", "0")
+    assert not compiled.spare_core()
     sol = P.brachistochrone().solve(verbose=False, compiler=_staged(tmp_path))
     assert sol.objective == pytest.approx(1.8016, abs=5e-5)  # dymos' published tf
     assert all(c["status"] == "compiled" for c in sol.compilation.values())
     monkeypatch.delenv("GOLFPIN_BACKGROUND_COMPILE")
-    monkeypatch.setattr(solver.os, "cpu_count", lambda: 2)
+    assert compiled.spare_core()
     again = P.brachistochrone().solve(verbose=False, compiler=_staged(tmp_path))
     assert all(c["status"] == "cached" for c in again.compilation.values())
+    monkeypatch.setattr(compiled, "_cores", lambda: 1)
+    assert not compiled.spare_core()
