@@ -53,10 +53,10 @@ every level (no ``-ffast-math``, no fused multiply-add: ``-ffp-contract=off``), 
 both builds compute the same values bit for bit (tested) and a swap changes no
 iterate; an optimised build that differs from its quick one in any bit at three
 fixed points (other flags) is not swapped in, and one that fails its check is
-removed from the cache. Once swapped in, the quick library is removed (the cache
-keeps one library per function). Measured on the default swing from an empty cache:
-compiling and loading 1.5 to 1.7 s against 3.2 to 3.7 s, the whole run 1.2 s less
-(README, Speed). A process with no core to spare (one core, or
+removed from the cache. Once the optimised library is built, the quick one is
+removed from the cache (one library per function). Measured on the default swing
+from an empty cache: compiling and loading 1.5 to 1.7 s against 3.2 to 3.7 s, the
+whole run 1.2 s less (README, Speed). A process with no core to spare (one core, or
 ``GOLFPIN_BACKGROUND_COMPILE=0``, set for a sweep's workers) builds at ``-O1`` at
 once.
 
@@ -82,6 +82,7 @@ compiler the uncompiled function is used, with a one-line notice.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -597,22 +598,27 @@ class Upgrade:
         self.path = _library(self.settings, self.fun, self.key)  # the optimised library
 
     def build(self) -> None:
-        """Compile the library unless it is in the cache; a failure is kept in
-        :attr:`error` (the quick build then stays)."""
+        """Compile the library unless it is in the cache, then remove the quick
+        library from the cache (the process keeps what it loaded; the next run loads
+        the optimised one); a failure is kept in :attr:`error` (the quick build then
+        stays)."""
         tic = time.perf_counter()
         try:
             if not _valid(self.path):
                 _build(self.source, self.path, self.cc, tuple(self.settings.flags))
         except (OSError, RuntimeError) as exc:
             self.error = str(exc)
+        else:
+            if self.quick_path is not None and self.quick_path != self.path:
+                with contextlib.suppress(OSError):  # e.g. a loaded DLL on Windows
+                    _remove(self.quick_path)
         self.seconds = time.perf_counter() - tic
 
     def finish(self) -> Compiled | None:
         """The optimised function, loaded and checked, or None if its build failed, or
         it does not compute what the function computes (then it is removed from the
         cache, so that the next run builds it again), or it differs from the quick
-        build in any bit. Once swapped in, the quick library is removed from the cache
-        (the optimised one replaces it for every later run)."""
+        build in any bit."""
         if self.error or not _valid(self.path):
             return None
         tic = time.perf_counter()
@@ -624,8 +630,6 @@ class Upgrade:
             return None
         if self.quick is not None and not _identical(out.function, self.quick, self.fun):
             return None
-        if self.quick_path is not None and self.quick_path != self.path:
-            _remove(self.quick_path)
         return Compiled(out.function, "compiled", self.seconds + out.seconds, out.path)
 
 
