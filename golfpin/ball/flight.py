@@ -43,7 +43,6 @@ from functools import lru_cache
 
 import casadi as ca
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from golfpin.ball._xp import namespace, smooth_norm
 from golfpin.ball.aero import ReSpinLaw
@@ -245,6 +244,9 @@ def simulate(launch, params: FlightParams | None = None, *, rtol: float = 1e-11,
         return x[5]
 
     apex.direction = -1.0
+
+    from scipy.integrate import solve_ivp  # here: 0.5 s of import that `golfpin --help`
+    # and the other commands need not pay
 
     sol = solve_ivp(rhs, (0.0, max_time), x0, method="DOP853", rtol=rtol, atol=atol,
                     events=(landing, apex), dense_output=True)
