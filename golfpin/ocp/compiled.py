@@ -101,7 +101,8 @@ import casadi as ca
 import numpy as np
 
 __all__ = ["Compiled", "Compiler", "Upgrade", "build_later", "compile_function",
-           "default_cache_dir", "external_of", "lift_constants", "mapped", "spare_core"]
+           "default_cache_dir", "external_of", "lift_constants", "mapped", "spare_core",
+           "usable_cores"]
 
 CACHE_ENV = "GOLFPIN_CACHE_DIR"
 #: Set to ``0`` where a process has no core to spare for background builds (a sweep's
@@ -574,11 +575,11 @@ class Upgrade:
 
     :meth:`build` compiles it into the cache (a compiler process and files, no CasADi,
     so it can run in a background thread while CasADi works in another);
-    :meth:`finish` loads it and checks it against the function and, bit for bit,
-    against the quick build (with the default flags gcc keeps IEEE arithmetic at both
-    levels; with flags that let it reassociate or fuse operations the two could differ
-    in their last bits, and a swap would make a solve's iterates depend on when the
-    build finished)."""
+    :meth:`finish` loads it and checks it against the function and, bit for bit at
+    three fixed points, against the quick build (with the default flags gcc keeps IEEE
+    arithmetic at both levels; with flags that let it reassociate or fuse operations
+    the two could differ in their last bits, and a swap would make a solve's iterates
+    depend on when the build finished)."""
 
     fun: ca.Function
     source: str
@@ -638,7 +639,7 @@ def _remove(lib: Path) -> None:
     lib.with_name(lib.name + ".sha256").unlink(missing_ok=True)
 
 
-def _cores() -> int:
+def usable_cores() -> int:
     """Cores this process may run on (its CPU affinity where the platform has it)."""
     try:
         return len(os.sched_getaffinity(0))
@@ -649,7 +650,7 @@ def _cores() -> int:
 def spare_core() -> bool:
     """True if this process has a core to spare for background builds: more than one
     core, and not ``GOLFPIN_BACKGROUND_COMPILE=0`` (:data:`BACKGROUND_ENV`)."""
-    return _cores() > 1 and os.environ.get(BACKGROUND_ENV, "1") != "0"
+    return usable_cores() > 1 and os.environ.get(BACKGROUND_ENV, "1") != "0"
 
 
 #: The process's background builds: while the main thread runs, one at a time (one
@@ -704,7 +705,7 @@ def build_later(upgrade: Upgrade) -> Future:
                                                             not _valid(upgrade.path)):
             return fut
         if not _BUILDER:
-            _BUILDER.append(ThreadPoolExecutor(max(_cores(), 1),
+            _BUILDER.append(ThreadPoolExecutor(max(usable_cores(), 1),
                                                thread_name_prefix="golfpin-cc"))
         fut = _BUILDING[key] = _BUILDER[0].submit(_run, upgrade)
         return fut

@@ -9,7 +9,6 @@ the error and refines (:mod:`golfpin.ocp.mesh`).
 
 from __future__ import annotations
 
-import os
 import time as _time
 from collections.abc import Callable, Mapping
 from concurrent.futures import ThreadPoolExecutor
@@ -17,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from golfpin.ocp.compiled import Compiler, build_later, compile_function, spare_core
+from golfpin.ocp.compiled import Compiler, build_later, compile_function, spare_core, usable_cores
 from golfpin.ocp.guess import initial_guess, multiplier_guess
 from golfpin.ocp.hessian import point_hessian
 from golfpin.ocp.ipopt import Ipopt, Progress, printer
@@ -46,7 +45,7 @@ def _compile_jobs(jobs: list, settings: Compiler, notify, later: list | None = N
         f, kw = jobs[k]
         return compile_function(f, settings, notify=notify, later=pending[k], **kw)
 
-    workers = max(1, min(len(jobs), os.cpu_count() or 1))
+    workers = max(1, min(len(jobs), usable_cores()))
     if workers == 1:
         out = [run(k) for k in range(len(jobs))]
     else:
@@ -76,16 +75,12 @@ class _Background:
     def swap(self, functions: dict, estimators: dict, hessians: dict, jacobians: dict,
              report: dict) -> None:
         """Swap in every optimised build that is ready (and checks out)."""
-        installed = {"point": lambda n: functions[n][0], "estimate": estimators.get,
-                     "hessian": hessians.get, "jacobian": jacobians.get}
         keep = []
         for (key, up), fut in zip(self._pending, self._futures, strict=True):
             if not fut.done():
                 keep.append(((key, up), fut))
                 continue
             name, kind = key
-            if installed[kind](name) is not up.quick:
-                continue  # its quick build is no longer the one in use
             c = up.finish()
             if c is None:  # its build or check failed: the quick build stays
                 continue
@@ -168,7 +163,8 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
     pending: list | None = None if later is None else []
     done = dict(zip(order, _compile_jobs([jobs[k] for k in order], settings, notify,
                                          pending), strict=True))
-    staged = [(key, up) for key, ups in zip(order, pending or [], strict=False) for up in ups]
+    staged = [] if pending is None else [(key, up) for key, ups in zip(order, pending, strict=True)
+                                         for up in ups]
     functions, estimators, report, point_hessians, point_jacobians = {}, {}, {}, {}, {}
     for ph in problem.phases:
         name, (fun, paths) = ph.name, sources[ph.name]
@@ -199,9 +195,10 @@ def _compile(problem: Problem, compiler: Compiler | bool | None, notify, *,
                      library=str(full.path) if full.path else None)
             functions[name] = (full.function, paths)
     if later is not None:
-        # an upgrade replaces only the quick build it was made for: not a point library
-        # rebuilt with its second derivatives, nor the per-point functions of a phase
-        # whose point function is uncompiled (the transcription builds its own)
+        # an upgrade replaces only the quick build it was made for, which is then in use
+        # until the swap: not a point library rebuilt with its second derivatives, nor
+        # the per-point functions of a phase whose point function is uncompiled (the
+        # transcription builds its own)
         installed = {"point": lambda n: functions[n][0], "estimate": lambda n: estimators[n],
                      "hessian": point_hessians.get, "jacobian": point_jacobians.get}
         later.extend((key, up) for key, up in staged

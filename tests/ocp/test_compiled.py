@@ -694,7 +694,7 @@ def test_a_process_without_a_core_to_spare_builds_the_optimised_libraries_at_onc
         raise AssertionError("a build was left for later")
 
     monkeypatch.setattr(solver, "build_later", refuse)
-    monkeypatch.setattr(compiled, "_cores", lambda: 2)
+    monkeypatch.setattr(compiled, "usable_cores", lambda: 2)
     monkeypatch.setenv("GOLFPIN_BACKGROUND_COMPILE", "0")
     assert not compiled.spare_core()
     sol = P.brachistochrone().solve(verbose=False, compiler=_staged(tmp_path))
@@ -704,5 +704,5 @@ def test_a_process_without_a_core_to_spare_builds_the_optimised_libraries_at_onc
     assert compiled.spare_core()
     again = P.brachistochrone().solve(verbose=False, compiler=_staged(tmp_path))
     assert all(c["status"] == "cached" for c in again.compilation.values())
-    monkeypatch.setattr(compiled, "_cores", lambda: 1)
+    monkeypatch.setattr(compiled, "usable_cores", lambda: 1)
     assert not compiled.spare_core()
