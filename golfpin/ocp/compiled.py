@@ -649,8 +649,14 @@ def usable_cores() -> int:
 
 def spare_core() -> bool:
     """True if this process has a core to spare for background builds: more than one
-    core, and not ``GOLFPIN_BACKGROUND_COMPILE=0`` (:data:`BACKGROUND_ENV`)."""
-    return usable_cores() > 1 and os.environ.get(BACKGROUND_ENV, "1") != "0"
+    core, and not ``GOLFPIN_BACKGROUND_COMPILE=0`` (:data:`BACKGROUND_ENV`: ``0``,
+    ``1`` or unset; another value raises :class:`~golfpin.errors.SpecError`)."""
+    value = os.environ.get(BACKGROUND_ENV, "").strip()
+    if value not in ("", "0", "1"):
+        from golfpin.errors import SpecError
+
+        raise SpecError(BACKGROUND_ENV, value, "0 (no background compiles) or 1 (default)")
+    return usable_cores() > 1 and value != "0"
 
 
 #: The process's background builds: while the main thread runs, one at a time (one

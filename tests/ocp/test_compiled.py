@@ -706,3 +706,6 @@ def test_a_process_without_a_core_to_spare_builds_the_optimised_libraries_at_onc
     assert all(c["status"] == "cached" for c in again.compilation.values())
     monkeypatch.setattr(compiled, "usable_cores", lambda: 1)
     assert not compiled.spare_core()
+    monkeypatch.setenv("GOLFPIN_BACKGROUND_COMPILE", "maybe")
+    with pytest.raises(ValueError, match="GOLFPIN_BACKGROUND_COMPILE"):
+        compiled.spare_core()
