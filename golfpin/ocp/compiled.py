@@ -516,7 +516,12 @@ def _load(fun: ca.Function, source: str | None, key: str, settings: Compiler, cc
                 lifted = lift_constants(fun)
                 source = _source(lifted[0], derivatives, second_order, jacobian)
             status = "compiled"
-            say(f"compiling {fun.name()} to C (once for this model; cached in {lib.parent})")
+            # a quick build names the flags it differs in: "-O0 now, -O1 in the background"
+            stage = "" if flags is None else (
+                f"{' '.join(f for f in flags if f not in settings.flags)} now, "
+                f"{' '.join(f for f in settings.flags if f not in flags)} in the background; ")
+            say(f"compiling {fun.name()} to C ({stage}once for this model; cached in "
+                f"{lib.parent})")
             _build(source, lib, cc, settings.flags if flags is None else flags)
         ext = ca.external(fun.name(), str(lib))
         if values is not None:

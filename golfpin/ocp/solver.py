@@ -73,9 +73,10 @@ class _Background:
         self._futures = [build_later(up) for _, up in self._pending]
 
     def swap(self, functions: dict, estimators: dict, hessians: dict, jacobians: dict,
-             report: dict) -> None:
-        """Swap in every optimised build that is ready (and checks out)."""
-        keep = []
+             report: dict) -> list[str]:
+        """Swap in every optimised build that is ready (and checks out); returns the
+        names of the functions swapped in."""
+        keep, swapped = [], []
         for (key, up), fut in zip(self._pending, self._futures, strict=True):
             if not fut.done():
                 keep.append(((key, up), fut))
@@ -96,8 +97,10 @@ class _Background:
             else:
                 jacobians[name] = c.function
             report[name]["seconds"] += c.seconds
+            swapped.append(up.fun.name())
         self._pending = [p for p, _ in keep]
         self._futures = [f for _, f in keep]
+        return swapped
 
     def cancel(self) -> None:
         """Drop the builds not started yet (after Ctrl-C: the process should exit
@@ -321,7 +324,10 @@ def solve(problem: Problem, *, ipopt: Ipopt | None = None,
     try:
         for it in range(settings.max_iterations + 1):
             tic, cpu = _time.perf_counter(), _time.process_time()
-            background.swap(functions, estimators, hessians, jacobians, compilation)
+            swapped = background.swap(functions, estimators, hessians, jacobians, compilation)
+            if swapped and verbose:
+                print(f"optimised builds in use from mesh iteration {it}: "
+                      f"{', '.join(swapped)}", flush=True)
             tr = Transcription(problem, meshes, expand=expand, ipopt=ipopt, functions=functions,
                                casadi_options=casadi_options, point_hessians=hessians,
                                assembled_hessian=assembled_hessian, defects=defects,
