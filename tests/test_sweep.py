@@ -345,3 +345,23 @@ def test_a_bad_guess_directory_is_refused_writing_nothing(tmp_path, capsys):
     assert err.count("\n") == 1 and "result.json" in err, err
     assert not out.exists()
 
+
+
+def test_a_design_solves_without_background_compiles_and_leaves_the_variable_as_it_was(
+        monkeypatch):
+    """A worker has no core to spare: GOLFPIN_BACKGROUND_COMPILE is 0 while a design
+    solves, a value the caller set is kept, and the process's environment is as it
+    was afterwards (a sweep run in the caller's own process changes nothing there)."""
+    import os
+
+    from golfpin.ocp.compiled import spare_core
+    from golfpin.sweep.worker import _no_background_compiles
+
+    monkeypatch.delenv("GOLFPIN_BACKGROUND_COMPILE", raising=False)
+    with _no_background_compiles():
+        assert os.environ["GOLFPIN_BACKGROUND_COMPILE"] == "0" and not spare_core()
+    assert "GOLFPIN_BACKGROUND_COMPILE" not in os.environ
+    monkeypatch.setenv("GOLFPIN_BACKGROUND_COMPILE", "1")
+    with _no_background_compiles():
+        assert os.environ["GOLFPIN_BACKGROUND_COMPILE"] == "1"
+    assert os.environ["GOLFPIN_BACKGROUND_COMPILE"] == "1"

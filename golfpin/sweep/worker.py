@@ -12,6 +12,7 @@ only the death of the worker process itself reaches the driver as an error.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
 import tempfile
@@ -26,6 +27,22 @@ METRICS = ("clubhead_speed", "ball_speed", "launch_vertical", "backspin_rpm", "c
            "downswing_time")
 #: Files of a result directory (:meth:`golfpin.result.SwingResult.save`), JSON last.
 RESULT_FILES = ("result.npz", "result.json")
+
+
+@contextlib.contextmanager
+def _no_background_compiles():
+    """A worker has its core and no other to spare: no background compiles while it
+    solves (also on a cluster not started by golfpin, whose workers lack its
+    ``WORKER_ENV``); a value the caller set is kept, and restored after."""
+    from golfpin.ocp.compiled import BACKGROUND_ENV
+
+    before = os.environ.get(BACKGROUND_ENV)
+    os.environ.setdefault(BACKGROUND_ENV, "0")
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(BACKGROUND_ENV, None)
 
 
 @dataclass(frozen=True)
@@ -87,17 +104,13 @@ def solve_design(task: DesignTask) -> dict:
         of the result directory; empty when the design raised before a result
         existed).
     """
-    from golfpin.ocp.compiled import BACKGROUND_ENV
-
     tic, cpu = time.perf_counter(), time.process_time()
-    # a worker has its core and no other to spare: no background compiles (also on a
-    # cluster not started by golfpin, whose workers lack golfpin's WORKER_ENV)
-    os.environ.setdefault(BACKGROUND_ENV, "0")
     out = {"index": task.index, "key": task.key, "status": "failed", "reason": "",
            "solver": {}, "metrics": {}, "files": {},
            "worker": f"{platform.node()}:{os.getpid()}"}
     try:
-        result, solution = _solve(task.tables, task.guess)
+        with _no_background_compiles():
+            result, solution = _solve(task.tables, task.guess)
         with tempfile.TemporaryDirectory(prefix="golfpin-design-") as tmp:
             result.save(tmp)
             out["files"] = {n: (Path(tmp) / n).read_bytes() for n in RESULT_FILES}
