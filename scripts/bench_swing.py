@@ -204,6 +204,17 @@ def _na(x: float | None) -> str:
     return f"{'-':>6s}" if x is None else f"{x:6.2f}"
 
 
+def _totals(r: dict) -> dict:
+    """The run's per-mesh figures summed over its meshes."""
+    return {k: sum(m[k] for m in r["mesh"]) for k in
+            ("wall_s", "build_s", "functions_s", "linear_algebra_s", "other_s")}
+
+
+def _cold(r: dict) -> bool:
+    """The run compiled something (an empty or partial cache)."""
+    return any(c.get("status") == "compiled" for c in r["compilation"].values())
+
+
 def show(label: str, r: dict) -> None:
     print(f"--- {label}")
     print(f"{'mesh':>4s} {'points':>9s} {'max err':>8s} {'iters':>5s} {'wall s':>7s} "
@@ -214,8 +225,7 @@ def show(label: str, r: dict) -> None:
         print(f"{m['iteration']:4d} {pts:>9s} {m['max_error']:8.1e} {m['nlp_iterations']:5d} "
               f"{m['wall_s']:7.2f} {m['cpu_s']:7.2f} {m['build_s']:6.2f} {m['functions_s']:6.2f} "
               f"{m['linear_algebra_s']:6.2f} {_na(m['analysis_s'])} {m['other_s']:6.2f}")
-    tot = {k: sum(m[k] for m in r["mesh"]) for k in
-           ("wall_s", "build_s", "functions_s", "linear_algebra_s", "other_s")}
+    tot = _totals(r)
     known = [m["analysis_s"] for m in r["mesh"] if m["analysis_s"] is not None]
     analysis = (f" (of which MUMPS's analysis {sum(known):.2f})"
                 if len(known) == len(r["mesh"]) else "")
@@ -238,10 +248,8 @@ GOALS = {"cold": 20.0, "warm": 10.0, "first_mesh": 1.0}
 
 def goals(r: dict) -> dict:
     """The run's figures against :data:`GOALS`, and where its time went."""
-    cold = any(c.get("status") == "compiled" for c in r["compilation"].values())
-    kind = "cold" if cold else "warm"
-    tot = {k: sum(m[k] for m in r["mesh"]) for k in
-           ("build_s", "functions_s", "linear_algebra_s", "other_s")}
+    kind = "cold" if _cold(r) else "warm"
+    tot = _totals(r)
     m0 = r["mesh"][0]
     its = max(r["ipopt_iterations"], 1)
     return {"run": kind, "limit_s": GOALS[kind], "total_s": r["total_s"],
@@ -352,9 +360,8 @@ def main() -> None:
         runs = []
         for i in range(args.runs):
             r = run(problem, args, cache)
-            compiled = any(c.get("status") == "compiled" for c in r["compilation"].values())
             label = ("uncompiled" if args.no_compile else
-                     "cold cache" if compiled else "warm cache")
+                     "cold cache" if _cold(r) else "warm cache")
             show(f"run {i + 1} ({label})", r)
             if not args.no_compile:
                 r["goals"] = goals(r)

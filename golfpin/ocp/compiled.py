@@ -528,8 +528,7 @@ def _load(fun: ca.Function, source: str | None, key: str, settings: Compiler, cc
             ext = _bind(ext, values, fun, key)
         if not _agrees(ext, fun):
             if values is not None and status == "compiled":
-                lib.unlink(missing_ok=True)
-                lib.with_name(lib.name + ".sha256").unlink(missing_ok=True)
+                _remove(lib)
             raise RuntimeError(f"{lib} does not compute {fun.name()}")
     except (OSError, RuntimeError) as exc:
         msg = f"compiling {fun.name()} failed ({exc}); it runs uncompiled"
