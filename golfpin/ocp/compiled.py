@@ -82,10 +82,12 @@ compiler the uncompiled function is used, with a one-line notice.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import hashlib
 import json
 import os
+import queue
 import shutil
 import subprocess
 import sys
@@ -93,7 +95,8 @@ import tempfile
 import threading
 import time
 from collections.abc import Callable
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future
+from concurrent.futures import wait as _wait
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -356,19 +359,46 @@ def _valid(lib: Path) -> bool:
 
 
 def _build(source: str, lib: Path, cc: str, flags: tuple[str, ...]) -> None:
-    """Compile ``source`` into ``lib`` (temporary directory, then atomic rename)."""
+    """Compile ``source`` into ``lib`` (temporary directory, then atomic rename).
+
+    The directory is made and removed here, not by ``tempfile.TemporaryDirectory``,
+    whose exit hook would remove it under a background build that the interpreter's
+    exit waits for (:func:`_finish_at_exit`)."""
     lib.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=lib.parent, prefix=".build-") as tmp:
+    tmp = tempfile.mkdtemp(dir=lib.parent, prefix=".build-")
+    try:
         src, out = Path(tmp) / "point.c", Path(tmp) / ("point" + _SUFFIX)
         src.write_text(source)
         # relative names, so that every build of the same source gives the same bytes
         cmd = [cc, *flags, "-fPIC", "-shared", src.name, "-o", out.name, "-lm"]
-        res = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=tmp)
-        if res.returncode != 0:
-            raise RuntimeError(f"{' '.join(cmd)} failed: {res.stderr.strip()[:500]}")
+        returncode, stderr = _compiler(cmd, tmp)
+        if returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)} failed: {stderr.strip()[:500]}")
         digest = _digest(out)
         os.replace(out, lib)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
     _atomic_write(lib.with_name(lib.name + ".sha256"), (digest + "\n").encode())
+
+
+#: The compiler processes running now (so that a Ctrl-C while the interpreter waits
+#: for background builds at exit can stop them: :func:`_finish_at_exit`).
+_COMPILERS: set[subprocess.Popen] = set()
+_COMPILERS_LOCK = threading.Lock()
+
+
+def _compiler(cmd: list[str], cwd: str) -> tuple[int, str]:
+    """Run a compiler command in ``cwd``: its return code and standard error."""
+    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True)
+    with _COMPILERS_LOCK:
+        _COMPILERS.add(proc)
+    try:
+        _, err = proc.communicate()
+    finally:
+        with _COMPILERS_LOCK:
+            _COMPILERS.discard(proc)
+    return proc.returncode, err
 
 
 def _library(settings: Compiler, fun: ca.Function, key: str) -> Path:
@@ -666,20 +696,27 @@ def spare_core() -> bool:
 #: The process's background builds: while the main thread runs, one at a time (one
 #: compiler process beside a solve on the other core); library path -> its build, so
 #: that an upgrade of a library already being built (the next solve of the model)
-#: shares that build.
-_BUILDER: list = []
+#: shares that build. The builder threads are daemons, waited for at exit by
+#: :func:`_finish_at_exit` (an ``atexit`` handler, where a Ctrl-C can stop them).
+_WORKERS: list[threading.Thread] = []
+_QUEUE: queue.SimpleQueue = queue.SimpleQueue()
 _BUILDING: dict[str, Future] = {}
 _BUILDING_LOCK = threading.Lock()
 _ONE_AT_A_TIME = threading.Semaphore(1)
+_STOPPED = threading.Event()
 
 
 def _reset_after_fork() -> None:
     """A forked child has none of its parent's threads: start afresh."""
-    global _BUILDING_LOCK, _ONE_AT_A_TIME
-    _BUILDER.clear()
+    global _BUILDING_LOCK, _ONE_AT_A_TIME, _QUEUE, _STOPPED, _COMPILERS_LOCK
+    _WORKERS.clear()
     _BUILDING.clear()
+    _COMPILERS.clear()
+    _QUEUE = queue.SimpleQueue()
     _BUILDING_LOCK = threading.Lock()
+    _COMPILERS_LOCK = threading.Lock()
     _ONE_AT_A_TIME = threading.Semaphore(1)
+    _STOPPED = threading.Event()
 
 
 if hasattr(os, "register_at_fork"):
@@ -700,12 +737,67 @@ def _run(upgrade: Upgrade) -> None:
     upgrade.build()
 
 
+def _worker(jobs: queue.SimpleQueue, stopped: threading.Event) -> None:
+    """A builder thread: the queued builds, one after another (none once the builds
+    are stopped: they are cancelled)."""
+    while True:
+        fut, upgrade = jobs.get()
+        if stopped.is_set():
+            fut.cancel()
+        if not fut.set_running_or_notify_cancel():
+            continue
+        try:
+            _run(upgrade)
+        except BaseException as exc:  # kept in the future, as an executor does
+            fut.set_exception(exc)
+        else:
+            fut.set_result(None)
+
+
+def _finish_at_exit() -> None:
+    """Wait for the background builds when the interpreter exits (nothing is left
+    half-built; a finished build is in the cache for the next run), saying so on a
+    terminal; a Ctrl-C stops them instead: the queued builds are cancelled, the
+    running compilers terminated (their temporary files removed; the quick builds
+    stay in the cache and the next run builds the optimised ones), one line and no
+    traceback."""
+    with _BUILDING_LOCK:
+        pending = [f for f in _BUILDING.values() if not f.done()]
+    if not pending:
+        return
+    if sys.stderr is not None and sys.stderr.isatty():
+        print(f"golfpin: finishing {len(pending)} optimised build(s) for the compiled "
+              "cache (Ctrl-C skips them)", file=sys.stderr, flush=True)
+    try:
+        _wait(pending)
+    except KeyboardInterrupt:
+        stop_builds()
+        with contextlib.suppress(KeyboardInterrupt):
+            _wait(pending, timeout=10.0)
+        print("golfpin: optimised builds skipped (the quick builds stay in the cache; "
+              "the next run builds them)", file=sys.stderr, flush=True)
+
+
+def stop_builds() -> None:
+    """Stop the background builds: the queued ones are cancelled and the running
+    compilers terminated (their builds fail, so the quick builds stay)."""
+    _STOPPED.set()
+    with _BUILDING_LOCK:
+        for fut in _BUILDING.values():
+            fut.cancel()
+    with _COMPILERS_LOCK:
+        running = list(_COMPILERS)
+    for proc in running:
+        with contextlib.suppress(OSError):
+            proc.terminate()
+
+
 def build_later(upgrade: Upgrade) -> Future:
-    """``upgrade.build()`` in the background (threads started on first use and joined
-    when the interpreter exits, so that no build is left half-written: the builds
-    still queued then run side by side, one per core). A library already being built,
-    or built by this process, is not built again: the future of that build is
-    returned."""
+    """``upgrade.build()`` in the background (builder threads started on first use,
+    one per usable core, and waited for when the interpreter exits, so that no build
+    is left half-written: the builds still queued then run side by side). A library
+    already being built, or built by this process, is not built again: the future of
+    that build is returned."""
     with _BUILDING_LOCK:
         key = str(upgrade.path)
         fut = _BUILDING.get(key)
@@ -714,8 +806,16 @@ def build_later(upgrade: Upgrade) -> Future:
         if fut is not None and not fut.cancelled() and not (fut.done() and
                                                             not _valid(upgrade.path)):
             return fut
-        if not _BUILDER:
-            _BUILDER.append(ThreadPoolExecutor(max(usable_cores(), 1),
-                                               thread_name_prefix="golfpin-cc"))
-        fut = _BUILDING[key] = _BUILDER[0].submit(_run, upgrade)
+        if not _WORKERS:
+            _STOPPED.clear()
+            for k in range(max(usable_cores(), 1)):
+                t = threading.Thread(target=_worker, args=(_QUEUE, _STOPPED), daemon=True,
+                                     name=f"golfpin-cc_{k}")
+                t.start()
+                _WORKERS.append(t)
+        fut = _BUILDING[key] = Future()
+        _QUEUE.put((fut, upgrade))
         return fut
+
+
+atexit.register(_finish_at_exit)

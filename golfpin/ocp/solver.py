@@ -66,7 +66,8 @@ class _Background:
     when the solve returns go on in the background (the next solve of the model swaps
     them in when ready); the interpreter waits for them at exit, the queued ones then
     side by side (a single-mesh solve of the swing from an empty cache: about 3 s of
-    gcc after it returns)."""
+    gcc after it returns; on a terminal it says so, and a Ctrl-C then stops them:
+    :func:`~golfpin.ocp.compiled.stop_builds`)."""
 
     def __init__(self, later: list):
         self._pending = list(later)  # ((phase, kind), Upgrade), longest compile first

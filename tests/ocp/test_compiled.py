@@ -709,3 +709,73 @@ def test_a_process_without_a_core_to_spare_builds_the_optimised_libraries_at_onc
     monkeypatch.setenv("GOLFPIN_BACKGROUND_COMPILE", "maybe")
     with pytest.raises(ValueError, match="GOLFPIN_BACKGROUND_COMPILE"):
         compiled.spare_core()
+
+
+_EXIT_SCRIPT = """
+import sys
+import casadi as ca
+from golfpin.ocp import Compiler
+from golfpin.ocp.compiled import build_later, compile_function
+x, y = ca.SX.sym("x", 3), ca.SX.sym("y", 2)
+f = ca.Function("exiting", [x, y], [ca.sin(x[0]) * y[1] + 1.25 * x[2] ** 2], ["x", "y"], ["o"])
+later = []
+c = compile_function(f, Compiler(cache_dir=sys.argv[1], command=sys.argv[2] or None),
+                     derivatives=False, later=later)
+for up in later:
+    build_later(up)
+print(c.path, later[0].path, flush=True)
+"""
+
+
+@needs_cc
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and a shell script")
+def test_background_builds_are_finished_at_exit_and_a_ctrl_c_stops_them(tmp_path):
+    """A process that returns while its optimised builds run in the background waits
+    for them at exit, so that the next run finds them in the cache; a Ctrl-C during
+    that wait stops them instead: the compiler is terminated, nothing half-built is
+    left, the quick build stays, one line is printed and no traceback."""
+    import os
+    import signal
+    import time
+    from pathlib import Path
+
+    from golfpin.ocp.compiled import _valid
+
+    cache = tmp_path / "cache"
+    done = subprocess.run([sys.executable, "-c", _EXIT_SCRIPT, str(cache), ""],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    quick, best = map(Path, done.stdout.split())
+    assert _valid(best) and not quick.exists()
+
+    # a compiler that builds the quick library and hangs on the optimised one
+    pidfile = tmp_path / "cc.pid"
+    cc = tmp_path / "cc"
+    cc.write_text("#!/bin/sh\n"
+                  f'case " $* " in *" -O0 "*) exec {Compiler().compiler()} "$@";; esac\n'
+                  f"echo $$ > {pidfile}\nexec sleep 120\n")
+    cc.chmod(0o755)
+    cache2 = tmp_path / "cache2"
+    proc = subprocess.Popen([sys.executable, "-c", _EXIT_SCRIPT, str(cache2), str(cc)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for _ in range(600):  # until the hanging compiler runs (the script is then exiting)
+        if pidfile.exists() and pidfile.read_text().strip():
+            break
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.1)
+    pid = int(pidfile.read_text())
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    assert "optimised builds skipped" in err and "Traceback" not in err
+    quick, best = map(Path, out.split())
+    assert _valid(quick) and not best.exists()
+    assert not list(cache2.glob(".build-*"))
+    for _ in range(100):
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        raise AssertionError("the hanging compiler is still running")
