@@ -365,3 +365,39 @@ def test_a_design_solves_without_background_compiles_and_leaves_the_variable_as_
     with _no_background_compiles():
         assert os.environ["GOLFPIN_BACKGROUND_COMPILE"] == "1"
     assert os.environ["GOLFPIN_BACKGROUND_COMPILE"] == "1"
+
+
+def test_designs_finished_from_another_start_run_again(tmp_path):
+    """A sweep run again with another ``--guess`` (or with one where the first run had
+    none, or none where it had one) runs its finished designs again instead of mixing
+    starts in one table; the start is the saved result's contents, not its directory's
+    name; a record from before starts were recorded counts by what its result says."""
+    import json
+
+    from golfpin.sweep import table
+    from golfpin.sweep.driver import restarted
+    from golfpin.sweep.worker import HEURISTIC, start_of
+
+    sweep = sweep_from_dict({"sweep": {"club.head_mass": [0.19, 0.20, 0.21]}})
+    arrays = {"t": np.linspace(0.0, 1.0, 5), "q": np.ones((5, 2))}
+    guess = {"arrays": arrays, "joint_names": ["a", "b"], "source": "/x/base"}
+    moved = {**guess, "source": "/elsewhere/base"}
+    changed = {**guess, "arrays": {**arrays, "q": arrays["q"] + 2.0 ** -40}}
+    key = start_of(guess)
+    assert key.startswith("sha256:") and key == start_of(moved) != start_of(changed)
+    assert start_of(None) == HEURISTIC
+    d0, d1, d2 = sweep.designs
+    table.write_outcome(tmp_path, d0, {"status": "ok", "start": key})
+    table.write_outcome(tmp_path, d1, {"status": "ok", "start": HEURISTIC})
+    table.write_outcome(tmp_path, d2, {"status": "ok", "files": {"result.json": json.dumps(
+        {"solver": {"guess": "the result in /x/base"}}).encode()}})  # an older record
+    todo, done = plan(sweep, tmp_path, start=key)
+    assert [d.index for d in todo] == [1, 2] and list(done) == [0]
+    assert restarted(sweep, tmp_path, key) == 2
+    todo, done = plan(sweep, tmp_path)  # no --guess
+    assert [d.index for d in todo] == [0, 2] and list(done) == [1]
+    todo, _ = plan(sweep, tmp_path, start=start_of(changed))
+    assert [d.index for d in todo] == [0, 1, 2]
+    (tmp_path / "designs" / d2.name / "result.json").write_text(
+        json.dumps({"solver": {"guess": "heuristic guess (the result's joints differ)"}}))
+    assert [d.index for d in plan(sweep, tmp_path)[0]] == [0]

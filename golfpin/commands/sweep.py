@@ -62,8 +62,10 @@ def run(args: argparse.Namespace) -> int:
         guess = saved_guess(args.guess)
     if args.out.exists() and not args.out.is_dir():
         raise SpecError("--out", str(args.out), "a directory")
-    todo, done = plan(sweep, args.out, args.retry_failed) if args.out.is_dir() \
-        else (list(sweep.designs), {})
+    from golfpin.sweep.worker import start_of
+
+    todo, done = plan(sweep, args.out, args.retry_failed, start_of(guess)) \
+        if args.out.is_dir() else (list(sweep.designs), {})
     if args.dry_run:
         print(f"{len(sweep.designs)} designs ({sweep.kind}) varying "
               f"{', '.join(sweep.fields) or 'nothing'}; {len(todo)} to run:")

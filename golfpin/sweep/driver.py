@@ -43,7 +43,7 @@ from pathlib import Path
 from golfpin import __version__
 from golfpin.errors import SpecError
 from golfpin.sweep import table
-from golfpin.sweep.worker import DesignTask, solve_design
+from golfpin.sweep.worker import HEURISTIC, DesignTask, solve_design, start_of
 
 #: Least time between two rewrites of the summary table while designs finish (s).
 TABLE_INTERVAL = 2.0
@@ -135,8 +135,15 @@ def connect(workers: int | None = None, scheduler: str | None = None,
         yield client
 
 
-def plan(sweep, out: Path, retry_failed: bool = False):
+def plan(sweep, out: Path, retry_failed: bool = False, start: str = HEURISTIC):
     """Split the designs into those to run and the outcomes already on disk.
+
+    A design finished from another start than ``start`` (:func:`start_of` this run's
+    guess: another ``--guess``, or one where the earlier run had none, or none where
+    it had one) runs again: a nonconvex optimum may depend on where its solve began,
+    and one table should not mix starts. Records from before starts were recorded
+    count as from the heuristic guess when their solver says so, else as another
+    start.
 
     Returns
     -------
@@ -147,12 +154,37 @@ def plan(sweep, out: Path, retry_failed: bool = False):
     todo, done = [], {}
     for d in sweep.designs:
         rec = table.read_record(out, d)
-        if rec is not None and (rec.get("status") == "ok" or
-                                (rec.get("status") == "failed" and not retry_failed)):
+        if rec is not None and _start(out, d, rec) == start and (
+                rec.get("status") == "ok" or
+                (rec.get("status") == "failed" and not retry_failed)):
             done[d.index] = rec
         else:
             todo.append(d)
     return todo, done
+
+
+def restarted(sweep, out: Path, start: str = HEURISTIC) -> int:
+    """How many designs under ``out`` finished (ok or failed) from another start than
+    ``start``, so that :func:`plan` runs them again."""
+    n = 0
+    for d in sweep.designs:
+        rec = table.read_record(out, d)
+        n += rec is not None and rec.get("status") in ("ok", "failed") and \
+            _start(out, d, rec) != start
+    return n
+
+
+def _start(out: Path, design, rec: dict) -> str:
+    """The start a recorded outcome was solved from (:func:`plan`); for a record from
+    before starts were recorded, what its result says it started from."""
+    if "start" in rec:
+        return str(rec["start"])
+    try:
+        saved = json.loads((table.design_dir(out, design) / "result.json").read_text())
+        used = str(saved["solver"]["guess"])
+    except (OSError, ValueError, KeyError, TypeError):
+        used = "heuristic guess"  # failed before a result existed, or older still
+    return HEURISTIC if used.startswith("heuristic guess") else "unrecorded"
 
 
 def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False,
@@ -190,7 +222,12 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
         {"kind": sweep.kind, "fields": list(sweep.fields), "base": sweep.base,
          "designs": [{"index": d.index, "name": d.name, "overrides": d.overrides}
                      for d in sweep.designs]}, indent=1, default=str))
-    todo, outcomes = plan(sweep, out, retry_failed)
+    start_key = start_of(guess)
+    again = restarted(sweep, out, start_key)
+    if again:
+        log(f"sweep: {again} designs finished before from another start: run again from "
+            + ("the heuristic guess" if guess is None else f"the result in {guess['source']}"))
+    todo, outcomes = plan(sweep, out, retry_failed, start_key)
     run = SweepRun(skipped=len(outcomes))
     if outcomes:
         n_failed = sum(o.get("status") != "ok" for o in outcomes.values())

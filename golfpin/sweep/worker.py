@@ -13,6 +13,7 @@ only the death of the worker process itself reaches the driver as an error.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
 import platform
 import tempfile
@@ -84,6 +85,27 @@ def saved_guess(directory: str | Path) -> dict:
             "source": str(directory)}
 
 
+#: :func:`start_of` for designs started from the heuristic guess.
+HEURISTIC = "heuristic"
+
+
+def start_of(guess: dict | None) -> str:
+    """What a design starts from, as recorded with its outcome (``start``): ``heuristic``,
+    or ``sha256:`` and the digest of the saved result's arrays and joint names (its
+    contents, not its directory's name: the same result moved is the same start, a
+    result saved again in the same place after another solve is not)."""
+    import numpy as np
+
+    if guess is None:
+        return HEURISTIC
+    h = hashlib.sha256("\0".join(guess["joint_names"]).encode())
+    for name in sorted(guess["arrays"]):
+        a = np.ascontiguousarray(guess["arrays"][name])
+        h.update(f"\0{name}\0{a.dtype.str}\0{a.shape}\0".encode())
+        h.update(a.tobytes())
+    return "sha256:" + h.hexdigest()
+
+
 def solve_design(task: DesignTask) -> dict:
     """Solve one design.
 
@@ -94,7 +116,8 @@ def solve_design(task: DesignTask) -> dict:
     Returns
     -------
     dict
-        ``status`` (``"ok"``: the NLP solved; ``"failed"``: it did not, or the design
+        ``start`` (:func:`start_of` the task's guess), ``status`` (``"ok"``: the NLP
+        solved; ``"failed"``: it did not, or the design
         raised; ``"interrupted"``: Ctrl-C reached the solve), ``reason`` (words, empty
         when ok), ``solver`` (status, iterations, mesh_converged, max_error),
         ``metrics`` (:data:`METRICS`), ``wall_time`` and ``cpu_time`` (s, the whole
@@ -105,8 +128,8 @@ def solve_design(task: DesignTask) -> dict:
         existed).
     """
     tic, cpu = time.perf_counter(), time.process_time()
-    out = {"index": task.index, "key": task.key, "status": "failed", "reason": "",
-           "solver": {}, "metrics": {}, "files": {},
+    out = {"index": task.index, "key": task.key, "start": start_of(task.guess),
+           "status": "failed", "reason": "", "solver": {}, "metrics": {}, "files": {},
            "worker": f"{platform.node()}:{os.getpid()}"}
     try:
         with _no_background_compiles():
