@@ -89,6 +89,7 @@ import json
 import os
 import queue
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -358,7 +359,8 @@ def _valid(lib: Path) -> bool:
         return False
 
 
-def _build(source: str, lib: Path, cc: str, flags: tuple[str, ...]) -> None:
+def _build(source: str, lib: Path, cc: str, flags: tuple[str, ...],
+           background: bool = False) -> None:
     """Compile ``source`` into ``lib`` (temporary directory, then atomic rename).
 
     The directory is made and removed here, not by ``tempfile.TemporaryDirectory``,
@@ -371,7 +373,7 @@ def _build(source: str, lib: Path, cc: str, flags: tuple[str, ...]) -> None:
         src.write_text(source)
         # relative names, so that every build of the same source gives the same bytes
         cmd = [cc, *flags, "-fPIC", "-shared", src.name, "-o", out.name, "-lm"]
-        returncode, stderr = _compiler(cmd, tmp)
+        returncode, stderr = _compiler(cmd, tmp, background)
         if returncode != 0:
             raise RuntimeError(f"{' '.join(cmd)} failed: {stderr.strip()[:500]}")
         digest = _digest(out)
@@ -381,20 +383,48 @@ def _build(source: str, lib: Path, cc: str, flags: tuple[str, ...]) -> None:
     _atomic_write(lib.with_name(lib.name + ".sha256"), (digest + "\n").encode())
 
 
-#: The compiler processes running now (so that a Ctrl-C while the interpreter waits
-#: for background builds at exit can stop them: :func:`_finish_at_exit`).
+#: The background builds' compiler processes running now (so that a Ctrl-C while the
+#: interpreter waits for them at exit can stop them: :func:`stop_builds`).
 _COMPILERS: set[subprocess.Popen] = set()
 _COMPILERS_LOCK = threading.Lock()
+#: Set by :func:`stop_builds`: no background compiler starts until the next
+#: :func:`build_later`.
+_STOPPED = threading.Event()
 
 
-def _compiler(cmd: list[str], cwd: str) -> tuple[int, str]:
-    """Run a compiler command in ``cwd``: its return code and standard error."""
-    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            text=True)
+def _kill(proc: subprocess.Popen) -> None:
+    """Stop a compiler, with what it started if it leads a process group of its own
+    (a background build's: gcc's ``cc1``, ``as`` and ``ld`` too), and reap it."""
+    with contextlib.suppress(OSError):
+        if os.name == "posix" and os.getpgid(proc.pid) == proc.pid:
+            os.killpg(proc.pid, signal.SIGTERM)
+        else:
+            proc.terminate()
+    with contextlib.suppress(Exception):
+        proc.wait(timeout=10)
+
+
+def _compiler(cmd: list[str], cwd: str, background: bool = False) -> tuple[int, str]:
+    """Run a compiler command in ``cwd``: its return code and standard error. If the
+    caller is interrupted the compiler is stopped and reaped before the interrupt
+    goes on (so that a build's temporary directory is never removed under a running
+    compiler). A ``background`` build's compiler runs in a process group of its own
+    (a terminal's Ctrl-C reaches the program, which decides: :func:`_finish_at_exit`),
+    is stopped by :func:`stop_builds` with everything it started, and does not start
+    after it."""
     with _COMPILERS_LOCK:
-        _COMPILERS.add(proc)
+        if background and _STOPPED.is_set():
+            raise RuntimeError("background builds stopped")
+        proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.PIPE, text=True,
+                                start_new_session=background and os.name == "posix")
+        if background:
+            _COMPILERS.add(proc)
     try:
         _, err = proc.communicate()
+    except BaseException:
+        _kill(proc)
+        raise
     finally:
         with _COMPILERS_LOCK:
             _COMPILERS.discard(proc)
@@ -640,7 +670,8 @@ class Upgrade:
         tic = time.perf_counter()
         try:
             if not _valid(self.path):
-                _build(self.source, self.path, self.cc, tuple(self.settings.flags))
+                _build(self.source, self.path, self.cc, tuple(self.settings.flags),
+                       background=True)
         except (OSError, RuntimeError) as exc:
             self.error = str(exc)
         else:
@@ -703,12 +734,13 @@ _QUEUE: queue.SimpleQueue = queue.SimpleQueue()
 _BUILDING: dict[str, Future] = {}
 _BUILDING_LOCK = threading.Lock()
 _ONE_AT_A_TIME = threading.Semaphore(1)
-_STOPPED = threading.Event()
+#: Set when the interpreter exits: the queued builds then run side by side.
+_EXITING = threading.Event()
 
 
 def _reset_after_fork() -> None:
     """A forked child has none of its parent's threads: start afresh."""
-    global _BUILDING_LOCK, _ONE_AT_A_TIME, _QUEUE, _STOPPED, _COMPILERS_LOCK
+    global _BUILDING_LOCK, _ONE_AT_A_TIME, _QUEUE, _STOPPED, _COMPILERS_LOCK, _EXITING
     _WORKERS.clear()
     _BUILDING.clear()
     _COMPILERS.clear()
@@ -717,6 +749,7 @@ def _reset_after_fork() -> None:
     _COMPILERS_LOCK = threading.Lock()
     _ONE_AT_A_TIME = threading.Semaphore(1)
     _STOPPED = threading.Event()
+    _EXITING = threading.Event()
 
 
 if hasattr(os, "register_at_fork"):
@@ -724,10 +757,10 @@ if hasattr(os, "register_at_fork"):
 
 
 def _run(upgrade: Upgrade) -> None:
-    """``upgrade.build()``, one at a time while the main thread runs; once it has
-    finished (the interpreter exits and waits for the builds), the rest at once."""
+    """``upgrade.build()``, one at a time while the program runs; once it exits (and
+    waits for the builds), the rest at once."""
     main = threading.main_thread()
-    while main.is_alive():
+    while main.is_alive() and not _EXITING.is_set():
         if _ONE_AT_A_TIME.acquire(timeout=0.2):
             try:
                 upgrade.build()
@@ -737,13 +770,11 @@ def _run(upgrade: Upgrade) -> None:
     upgrade.build()
 
 
-def _worker(jobs: queue.SimpleQueue, stopped: threading.Event) -> None:
-    """A builder thread: the queued builds, one after another (none once the builds
-    are stopped: they are cancelled)."""
+def _worker(jobs: queue.SimpleQueue) -> None:
+    """A builder thread: the queued builds, one after another (a build queued before
+    :func:`stop_builds` was cancelled there)."""
     while True:
         fut, upgrade = jobs.get()
-        if stopped.is_set():
-            fut.cancel()
         if not fut.set_running_or_notify_cancel():
             continue
         try:
@@ -754,51 +785,62 @@ def _worker(jobs: queue.SimpleQueue, stopped: threading.Event) -> None:
             fut.set_result(None)
 
 
+def _say(line: str, terminal_only: bool = False) -> None:
+    """One line on standard error (on a terminal only if ``terminal_only``); a closed
+    or missing stream says nothing."""
+    with contextlib.suppress(Exception):
+        if sys.stderr is not None and (not terminal_only or sys.stderr.isatty()):
+            print(line, file=sys.stderr, flush=True)
+
+
 def _finish_at_exit() -> None:
-    """Wait for the background builds when the interpreter exits (nothing is left
+    """Wait for the background builds when the program ends (nothing is left
     half-built; a finished build is in the cache for the next run), saying so on a
-    terminal; a Ctrl-C stops them instead: the queued builds are cancelled, the
-    running compilers terminated (their temporary files removed; the quick builds
-    stay in the cache and the next run builds the optimised ones), one line and no
-    traceback."""
+    terminal; a Ctrl-C stops them instead (:func:`stop_builds`: the quick builds stay
+    in the cache and the next run builds the optimised ones), one line and no
+    traceback. Registered with the interpreter's thread shutdown (where
+    ``concurrent.futures`` waits for its workers), which runs before ``atexit``'s
+    handlers and also in a forked ``multiprocessing`` child, which skips them."""
+    _EXITING.set()
     with _BUILDING_LOCK:
         pending = [f for f in _BUILDING.values() if not f.done()]
     if not pending:
         return
-    if sys.stderr is not None and sys.stderr.isatty():
-        print(f"golfpin: finishing {len(pending)} optimised build(s) for the compiled "
-              "cache (Ctrl-C skips them)", file=sys.stderr, flush=True)
     try:
-        _wait(pending)
+        _say(f"golfpin: finishing {len(pending)} optimised build(s) for the compiled "
+             "cache (Ctrl-C skips them)", terminal_only=True)
+        while _wait(pending, timeout=0.5).not_done:  # a timed wait: Ctrl-C gets through
+            pass
     except KeyboardInterrupt:
-        stop_builds()
         with contextlib.suppress(KeyboardInterrupt):
+            stop_builds()
             _wait(pending, timeout=10.0)
-        print("golfpin: optimised builds skipped (the quick builds stay in the cache; "
-              "the next run builds them)", file=sys.stderr, flush=True)
+            _say("golfpin: optimised builds skipped (the quick builds stay in the cache; "
+                 "the next run builds them)")
 
 
 def stop_builds() -> None:
     """Stop the background builds: the queued ones are cancelled and the running
-    compilers terminated (their builds fail, so the quick builds stay)."""
-    _STOPPED.set()
+    compilers stopped (their builds fail, so the quick builds stay); none starts
+    until the next :func:`build_later`."""
+    with _COMPILERS_LOCK:
+        _STOPPED.set()
+        running = list(_COMPILERS)
     with _BUILDING_LOCK:
         for fut in _BUILDING.values():
             fut.cancel()
-    with _COMPILERS_LOCK:
-        running = list(_COMPILERS)
     for proc in running:
-        with contextlib.suppress(OSError):
-            proc.terminate()
+        _kill(proc)
 
 
 def build_later(upgrade: Upgrade) -> Future:
     """``upgrade.build()`` in the background (builder threads started on first use,
-    one per usable core, and waited for when the interpreter exits, so that no build
-    is left half-written: the builds still queued then run side by side). A library
+    one per usable core, and waited for when the program ends, so that no build is
+    left half-written: the builds still queued then run side by side). A library
     already being built, or built by this process, is not built again: the future of
     that build is returned."""
     with _BUILDING_LOCK:
+        _STOPPED.clear()
         key = str(upgrade.path)
         fut = _BUILDING.get(key)
         # a build that was cancelled, or that is done but whose library is not valid
@@ -807,9 +849,8 @@ def build_later(upgrade: Upgrade) -> Future:
                                                             not _valid(upgrade.path)):
             return fut
         if not _WORKERS:
-            _STOPPED.clear()
             for k in range(max(usable_cores(), 1)):
-                t = threading.Thread(target=_worker, args=(_QUEUE, _STOPPED), daemon=True,
+                t = threading.Thread(target=_worker, args=(_QUEUE,), daemon=True,
                                      name=f"golfpin-cc_{k}")
                 t.start()
                 _WORKERS.append(t)
@@ -818,4 +859,6 @@ def build_later(upgrade: Upgrade) -> Future:
         return fut
 
 
-atexit.register(_finish_at_exit)
+# the interpreter's thread shutdown (CPython >= 3.9) runs before atexit's handlers and
+# in forked children too; atexit where it is missing
+getattr(threading, "_register_atexit", atexit.register)(_finish_at_exit)

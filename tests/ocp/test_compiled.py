@@ -716,66 +716,145 @@ import sys
 import casadi as ca
 from golfpin.ocp import Compiler
 from golfpin.ocp.compiled import build_later, compile_function
-x, y = ca.SX.sym("x", 3), ca.SX.sym("y", 2)
-f = ca.Function("exiting", [x, y], [ca.sin(x[0]) * y[1] + 1.25 * x[2] ** 2], ["x", "y"], ["o"])
-later = []
-c = compile_function(f, Compiler(cache_dir=sys.argv[1], command=sys.argv[2] or None),
-                     derivatives=False, later=later)
-for up in later:
-    build_later(up)
-print(c.path, later[0].path, flush=True)
+
+
+def main(cache, cc):
+    x, y = ca.SX.sym("x", 3), ca.SX.sym("y", 2)
+    settings = Compiler(cache_dir=cache, command=cc or None)
+    out = []
+    for k in range(3):  # three builds left for later: one runs, two wait in the queue
+        f = ca.Function(f"exiting{k}", [x, y], [ca.sin(x[0]) * y[1] + (1.25 + k) * x[2] ** 2],
+                        ["x", "y"], ["o"])
+        later = []
+        c = compile_function(f, settings, derivatives=False, later=later)
+        build_later(later[0])
+        out += [str(c.path), str(later[0].path)]
+    print(" ".join(out), flush=True)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 3:  # in a forked child, which ends without atexit's handlers
+        import multiprocessing
+        child = multiprocessing.get_context("fork").Process(target=main, args=sys.argv[1:3])
+        child.start()
+        child.join()
+        sys.exit(child.exitcode)
+    main(*sys.argv[1:3])
 """
+
+
+def _hanging_cc(tmp_path):
+    """A compiler that builds quick (-O0) libraries and hangs on the optimised ones,
+    writing each hanging process's id to a file; (command, pid file)."""
+    pids = tmp_path / "cc.pids"
+    cc = tmp_path / "cc"
+    cc.write_text("#!/bin/sh\n"
+                  f'case " $* " in *" -O0 "*) exec {Compiler().compiler()} "$@";; esac\n'
+                  f"echo $$ >> {pids}\nexec sleep 120\n")
+    cc.chmod(0o755)
+    return cc, pids
+
+
+def _gone(pid: int) -> bool:
+    import os
+    import time
+
+    for _ in range(100):
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.1)
+    return False
 
 
 @needs_cc
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and a shell script")
-def test_background_builds_are_finished_at_exit_and_a_ctrl_c_stops_them(tmp_path):
-    """A process that returns while its optimised builds run in the background waits
-    for them at exit, so that the next run finds them in the cache; a Ctrl-C during
-    that wait stops them instead: the compiler is terminated, nothing half-built is
-    left, the quick build stays, one line is printed and no traceback."""
-    import os
+@pytest.mark.parametrize("forked", [False, True])
+def test_background_builds_are_finished_when_a_program_ends(tmp_path, forked):
+    """A program that ends while its optimised builds run in the background waits for
+    them (the queued ones side by side), so that the next run finds them in the
+    cache; so does a forked ``multiprocessing`` child, which ends without ``atexit``'s
+    handlers."""
+    from pathlib import Path
+
+    from golfpin.ocp.compiled import _valid
+
+    done = subprocess.run([sys.executable, "-c", _EXIT_SCRIPT, str(tmp_path), "",
+                           *(["fork"] if forked else [])],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    paths = list(map(Path, done.stdout.split()))
+    for quick, best in zip(paths[::2], paths[1::2], strict=True):
+        assert _valid(best) and not quick.exists()
+    assert not list(tmp_path.glob(".build-*"))
+
+
+@needs_cc
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and a shell script")
+def test_a_ctrl_c_while_a_program_waits_for_its_builds_stops_them(tmp_path):
+    """A Ctrl-C while the program waits for its background builds stops them: the
+    running compilers are stopped, the queued builds never start, nothing half-built
+    is left, the quick builds stay, one line is printed and no traceback."""
     import signal
     import time
     from pathlib import Path
 
     from golfpin.ocp.compiled import _valid
 
+    cc, pids = _hanging_cc(tmp_path)
     cache = tmp_path / "cache"
-    done = subprocess.run([sys.executable, "-c", _EXIT_SCRIPT, str(cache), ""],
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
-    quick, best = map(Path, done.stdout.split())
-    assert _valid(best) and not quick.exists()
-
-    # a compiler that builds the quick library and hangs on the optimised one
-    pidfile = tmp_path / "cc.pid"
-    cc = tmp_path / "cc"
-    cc.write_text("#!/bin/sh\n"
-                  f'case " $* " in *" -O0 "*) exec {Compiler().compiler()} "$@";; esac\n'
-                  f"echo $$ > {pidfile}\nexec sleep 120\n")
-    cc.chmod(0o755)
-    cache2 = tmp_path / "cache2"
-    proc = subprocess.Popen([sys.executable, "-c", _EXIT_SCRIPT, str(cache2), str(cc)],
+    proc = subprocess.Popen([sys.executable, "-c", _EXIT_SCRIPT, str(cache), str(cc)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    for _ in range(600):  # until the hanging compiler runs (the script is then exiting)
-        if pidfile.exists() and pidfile.read_text().strip():
+    for _ in range(600):  # until a hanging compiler runs (the program is then ending)
+        if pids.exists() and pids.read_text().strip():
             break
         assert proc.poll() is None, proc.communicate()
         time.sleep(0.1)
-    pid = int(pidfile.read_text())
+    time.sleep(0.5)  # the exit's wait has begun: the queued builds now start together
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err
     assert "optimised builds skipped" in err and "Traceback" not in err
-    quick, best = map(Path, out.split())
-    assert _valid(quick) and not best.exists()
-    assert not list(cache2.glob(".build-*"))
-    for _ in range(100):
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            break
-        time.sleep(0.1)
-    else:
-        raise AssertionError("the hanging compiler is still running")
+    paths = list(map(Path, out.split()))
+    for quick, best in zip(paths[::2], paths[1::2], strict=True):
+        assert _valid(quick) and not best.exists()
+    assert not list(cache.glob(".build-*"))
+    started = [int(x) for x in pids.read_text().split()]
+    assert 1 <= len(started) <= 3 and all(_gone(pid) for pid in started)
+
+
+@needs_cc
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and a shell script")
+def test_an_interrupted_compile_stops_its_compiler_and_builds_resume_after_a_stop(
+        tmp_path):
+    """A KeyboardInterrupt while a compile runs in the foreground (Ctrl-C, or a
+    SIGALRM handler's) stops the compiler before it goes on, and removes the build's
+    files; after :func:`stop_builds`, a background build is started again by the
+    next :func:`build_later`."""
+    import signal
+
+    from golfpin.ocp.compiled import _build, build_later, stop_builds
+
+    cc, pids = _hanging_cc(tmp_path)
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    signal.setitimer(signal.ITIMER_REAL, 1.0)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            _build("int f(void) { return 1; }\n", tmp_path / "lib" / "f.so", str(cc), ("-O1",))
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    (pid,) = [int(x) for x in pids.read_text().split()]
+    assert _gone(pid) and not list((tmp_path / "lib").glob(".build-*"))
+
+    stop_builds()
+    later: list = []
+    compile_function(_many_ops(), _staged(tmp_path / "cache"), derivatives=False, later=later)
+    (up,) = later
+    build_later(up).result(timeout=300)
+    assert up.error == "" and up.finish() is not None
