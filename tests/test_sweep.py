@@ -183,6 +183,26 @@ def test_a_dying_worker_is_recorded_with_its_reason_and_the_rest_finish(tmp_path
     assert [r["carry"] for r in read_summary(tmp_path / "summary.csv")] == [0.0, None, 2.0, 3.0]
 
 
+def test_the_driver_records_the_start_of_every_design_a_lost_one_too(tmp_path, client):
+    """Started from a saved result, every record keeps that start, also one the driver
+    makes for a design whose worker died and one of a task that does not say: the
+    same command run again runs nothing (the failed design only with
+    ``--retry-failed``)."""
+    from golfpin.sweep.worker import start_of
+
+    sweep = sweep_from_dict({"sweep": {"club.head_mass": [0.19, 0.20, 0.21]}})
+    guess = {"arrays": {"t": np.linspace(0.0, 1.0, 3)}, "joint_names": ["a"],
+             "source": "base"}
+    client.wait_for_workers(2)
+    run_sweep(sweep, tmp_path, client, log=None, task=_die_on_design_1, figures=False,
+              guess=guess)
+    todo, done = plan(sweep, tmp_path, start=start_of(guess))
+    assert todo == [] and [done[k]["status"] for k in (0, 1, 2)] == ["ok", "failed", "ok"]
+    todo, _ = plan(sweep, tmp_path, retry_failed=True, start=start_of(guess))
+    assert [d.index for d in todo] == [1]
+    assert [d.index for d in plan(sweep, tmp_path)[0]] == [0, 1, 2]
+
+
 def test_a_grid_is_every_combination_in_file_order(tmp_path, capsys):
     f = tmp_path / "grid.toml"
     f.write_text(COARSE + '[sweep]\n"club.head_mass" = [0.19, 0.21]\n'
@@ -393,7 +413,7 @@ def test_designs_finished_from_another_start_run_again(tmp_path):
         {"solver": {"guess": "the result in /x/base"}}).encode()}})  # an older record
     todo, done = plan(sweep, tmp_path, start=key)
     assert [d.index for d in todo] == [1, 2] and list(done) == [0]
-    assert restarted(sweep, tmp_path, key) == 2
+    assert restarted(sweep, tmp_path, key) == [1, 2]
     todo, done = plan(sweep, tmp_path)  # no --guess
     assert [d.index for d in todo] == [0, 2] and list(done) == [1]
     todo, _ = plan(sweep, tmp_path, start=start_of(changed))

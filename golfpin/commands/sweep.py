@@ -47,7 +47,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from golfpin.errors import SpecError
     from golfpin.sweep import load_sweep
-    from golfpin.sweep.driver import connect, cpu_count, plan, run_sweep
+    from golfpin.sweep.driver import connect, cpu_count, plan, restarted, run_sweep
 
     if args.workers is not None and args.scheduler is not None:
         raise SpecError("--workers", args.workers,
@@ -67,10 +67,14 @@ def run(args: argparse.Namespace) -> int:
     todo, done = plan(sweep, args.out, args.retry_failed, start_of(guess)) \
         if args.out.is_dir() else (list(sweep.designs), {})
     if args.dry_run:
+        again = set(restarted(sweep, args.out, start_of(guess))) if args.out.is_dir() else set()
         print(f"{len(sweep.designs)} designs ({sweep.kind}) varying "
-              f"{', '.join(sweep.fields) or 'nothing'}; {len(todo)} to run:")
+              f"{', '.join(sweep.fields) or 'nothing'}; {len(todo)} to run"
+              + (f" ({len(again)} finished before from another start)" if again else "")
+              + ":")
         for d in sweep.designs:
-            state = done[d.index].get("status") if d.index in done else "run"
+            state = done[d.index].get("status") if d.index in done else (
+                "again" if d.index in again else "run")
             print(f"  {d.index:3d}  {state:6s}  {d.describe()}  -> designs/{d.name}")
         return 0
     log = None if args.quiet else _log

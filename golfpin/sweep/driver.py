@@ -163,15 +163,16 @@ def plan(sweep, out: Path, retry_failed: bool = False, start: str = HEURISTIC):
     return todo, done
 
 
-def restarted(sweep, out: Path, start: str = HEURISTIC) -> int:
-    """How many designs under ``out`` finished (ok or failed) from another start than
-    ``start``, so that :func:`plan` runs them again."""
-    n = 0
+def restarted(sweep, out: Path, start: str = HEURISTIC) -> list[int]:
+    """The designs under ``out`` that finished (ok or failed) from another start than
+    ``start``, so that :func:`plan` runs them again (their indices)."""
+    out_ = []
     for d in sweep.designs:
         rec = table.read_record(out, d)
-        n += rec is not None and rec.get("status") in ("ok", "failed") and \
-            _start(out, d, rec) != start
-    return n
+        if rec is not None and rec.get("status") in ("ok", "failed") and \
+                _start(out, d, rec) != start:
+            out_.append(d.index)
+    return out_
 
 
 def _start(out: Path, design, rec: dict) -> str:
@@ -223,7 +224,7 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
          "designs": [{"index": d.index, "name": d.name, "overrides": d.overrides}
                      for d in sweep.designs]}, indent=1, default=str))
     start_key = start_of(guess)
-    again = restarted(sweep, out, start_key)
+    again = len(restarted(sweep, out, start_key))
     if again:
         log(f"sweep: {again} designs finished before from another start: run again from "
             + ("the heuristic guess" if guess is None else f"the result in {guess['source']}"))
@@ -305,6 +306,7 @@ def _sigint_flag():
 def _loop(client, todo, running, outcomes, out, run, log, task, start, write_table,
           guess=None, stop=None):
     stop = stop or threading.Event()
+    start_key = start_of(guess)
     queue = deque(todo)
     total = len(todo)
 
@@ -341,6 +343,9 @@ def _loop(client, todo, running, outcomes, out, run, log, task, start, write_tab
         except Exception as exc:  # noqa: BLE001 - the worker died or the task was lost
             outcome = {"status": "failed", "solver": {}, "metrics": {}, "files": {},
                        "reason": _lost(exc)}
+        # the run's start, also on the records the driver makes (a lost worker's) and
+        # those of a task that does not say (plan() reads it back)
+        outcome["start"] = start_key
         outcomes[d.index] = table.write_outcome(out, d, outcome)
         del running[fut]
         run.ran += 1
