@@ -48,6 +48,7 @@ def run(args: argparse.Namespace) -> int:
     from golfpin.errors import SpecError
     from golfpin.sweep import load_sweep
     from golfpin.sweep.driver import connect, cpu_count, plan, restarted, run_sweep
+    from golfpin.sweep.worker import start_of
 
     if args.workers is not None and args.scheduler is not None:
         raise SpecError("--workers", args.workers,
@@ -62,12 +63,11 @@ def run(args: argparse.Namespace) -> int:
         guess = saved_guess(args.guess)
     if args.out.exists() and not args.out.is_dir():
         raise SpecError("--out", str(args.out), "a directory")
-    from golfpin.sweep.worker import start_of
-
-    todo, done = plan(sweep, args.out, args.retry_failed, start_of(guess)) \
+    start = start_of(guess)
+    todo, done = plan(sweep, args.out, args.retry_failed, start) \
         if args.out.is_dir() else (list(sweep.designs), {})
     if args.dry_run:
-        again = set(restarted(sweep, args.out, start_of(guess))) if args.out.is_dir() else set()
+        again = set(restarted(sweep, args.out, start)) if args.out.is_dir() else set()
         print(f"{len(sweep.designs)} designs ({sweep.kind}) varying "
               f"{', '.join(sweep.fields) or 'nothing'}; {len(todo)} to run"
               + (f" ({len(again)} finished before from another start)" if again else "")

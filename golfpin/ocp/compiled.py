@@ -728,7 +728,7 @@ def spare_core() -> bool:
 #: compiler process beside a solve on the other core); library path -> its build, so
 #: that an upgrade of a library already being built (the next solve of the model)
 #: shares that build. The builder threads are daemons, waited for at exit by
-#: :func:`_finish_at_exit` (an ``atexit`` handler, where a Ctrl-C can stop them).
+#: :func:`_finish_at_exit` (where a Ctrl-C can stop them).
 _WORKERS: list[threading.Thread] = []
 _QUEUE: queue.SimpleQueue = queue.SimpleQueue()
 _BUILDING: dict[str, Future] = {}

@@ -166,13 +166,13 @@ def plan(sweep, out: Path, retry_failed: bool = False, start: str = HEURISTIC):
 def restarted(sweep, out: Path, start: str = HEURISTIC) -> list[int]:
     """The designs under ``out`` that finished (ok or failed) from another start than
     ``start``, so that :func:`plan` runs them again (their indices)."""
-    out_ = []
+    again = []
     for d in sweep.designs:
         rec = table.read_record(out, d)
         if rec is not None and rec.get("status") in ("ok", "failed") and \
                 _start(out, d, rec) != start:
-            out_.append(d.index)
-    return out_
+            again.append(d.index)
+    return again
 
 
 def _start(out: Path, design, rec: dict) -> str:
