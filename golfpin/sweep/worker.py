@@ -91,19 +91,17 @@ HEURISTIC = "heuristic"
 
 def start_of(guess: dict | None) -> str:
     """What a design starts from, as recorded with its outcome (``start``): ``heuristic``,
-    or ``sha256:`` and the digest of the saved result's arrays and joint names (its
-    contents, not its directory's name: the same result moved is the same start, a
-    result saved again in the same place after another solve is not)."""
-    import numpy as np
+    or ``sha256:`` and the digest of the saved result's joint names and arrays (the
+    result file's own array checksum: its contents, not its directory's name, so the
+    same result moved is the same start, a result saved again in the same place after
+    another solve is not)."""
+    from golfpin.result import _arrays_digest
 
     if guess is None:
         return HEURISTIC
-    h = hashlib.sha256("\0".join(guess["joint_names"]).encode())
-    for name in sorted(guess["arrays"]):
-        a = np.ascontiguousarray(guess["arrays"][name])
-        h.update(f"\0{name}\0{a.dtype.str}\0{a.shape}\0".encode())
-        h.update(a.tobytes())
-    return "sha256:" + h.hexdigest()
+    names = "\0".join(guess["joint_names"])
+    return "sha256:" + hashlib.sha256(f"{names}\0{_arrays_digest(guess['arrays'])}".encode()
+                                      ).hexdigest()
 
 
 def solve_design(task: DesignTask) -> dict:
