@@ -257,7 +257,7 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
         if todo:
             with _sigint_flag() as stop:
                 _loop(client, todo, running, outcomes, out, run, log, task, start,
-                      write_table, guess, stop)
+                      write_table, guess, stop, start_key)
     except KeyboardInterrupt:
         run.interrupted = True
         for d in running.values():
@@ -304,9 +304,8 @@ def _sigint_flag():
 
 
 def _loop(client, todo, running, outcomes, out, run, log, task, start, write_table,
-          guess=None, stop=None):
+          guess=None, stop=None, start_key=HEURISTIC):
     stop = stop or threading.Event()
-    start_key = start_of(guess)
     queue = deque(todo)
     total = len(todo)
 
@@ -343,8 +342,8 @@ def _loop(client, todo, running, outcomes, out, run, log, task, start, write_tab
         except Exception as exc:  # noqa: BLE001 - the worker died or the task was lost
             outcome = {"status": "failed", "solver": {}, "metrics": {}, "files": {},
                        "reason": _lost(exc)}
-        # the run's start, also on the records the driver makes (a lost worker's) and
-        # those of a task that does not say (plan() reads it back)
+        # the run's start (start_of its guess) on every record, a lost worker's too
+        # (plan() reads it back)
         outcome["start"] = start_key
         outcomes[d.index] = table.write_outcome(out, d, outcome)
         del running[fut]

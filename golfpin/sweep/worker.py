@@ -114,8 +114,7 @@ def solve_design(task: DesignTask) -> dict:
     Returns
     -------
     dict
-        ``start`` (:func:`start_of` the task's guess), ``status`` (``"ok"``: the NLP
-        solved; ``"failed"``: it did not, or the design
+        ``status`` (``"ok"``: the NLP solved; ``"failed"``: it did not, or the design
         raised; ``"interrupted"``: Ctrl-C reached the solve), ``reason`` (words, empty
         when ok), ``solver`` (status, iterations, mesh_converged, max_error),
         ``metrics`` (:data:`METRICS`), ``wall_time`` and ``cpu_time`` (s, the whole
@@ -126,8 +125,8 @@ def solve_design(task: DesignTask) -> dict:
         existed).
     """
     tic, cpu = time.perf_counter(), time.process_time()
-    out = {"index": task.index, "key": task.key, "start": start_of(task.guess),
-           "status": "failed", "reason": "", "solver": {}, "metrics": {}, "files": {},
+    out = {"index": task.index, "key": task.key, "status": "failed", "reason": "",
+           "solver": {}, "metrics": {}, "files": {},
            "worker": f"{platform.node()}:{os.getpid()}"}
     try:
         with _no_background_compiles():
