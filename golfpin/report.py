@@ -129,16 +129,34 @@ def build_result(problem, solution, timings: dict | None = None, n_dense: int = 
     }
     if timings:
         solver["timings"] = dict(timings)
+    q = sw.sample(sv.q, t)
     return SwingResult(
-        arrays={"t": t, "q": sw.sample(sv.q, t), "v": sw.sample(sv.v, t),
+        arrays={"t": t, "q": q, "v": sw.sample(sv.v, t),
                 "tau_pre": sw.sample(sv.T, t),
                 "tau_net": sw.sample(lambda x, u, p, tt: hill(sv.v.of(x)[gidx], sv.T.of(x)), t),
+                "tau_passive": passive_moments(problem, q),
                 "t_colloc": sw.time, "x_colloc": sw.state_matrix, "u_colloc": sw.control_matrix,
                 "ball_t": tb - fl.t0, "ball_pos": r_ball, "ball_vel": fl.sample(fv.vel, tb),
                 "ball_spin": fl.sample(fv.w, tb)},
         joint_names=list(problem.joint_names), metrics=metrics, solver=solver,
         mesh_history=[_jsonable_mesh(m) for m in solution.mesh_history], specs=specs,
         urdf_text=problem.gm.urdf_text, checks=checks)
+
+
+def passive_moments(problem, q: np.ndarray) -> np.ndarray:
+    """The passive end-range moments (N m) on the golfer joints at the angles ``q``
+    (rad, a row per sample), shape ``(n, 4)`` in joint order: the law of
+    :attr:`golfpin.dynamics.SwingDynamics.passive_torques`, zero on a joint without an
+    end range and everywhere when the problem leaves them out (``joint_limits =
+    "hard"``)."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    out = np.zeros((q.shape[0], len(problem.gm.golfer_joints)))
+    if not problem.dyn.passive:
+        return out
+    column = {i: k for k, i in enumerate(problem.gm.golfer_v_idx.tolist())}
+    for _, i, er, lo, hi in problem.gm.end_range_joints():
+        out[:, column[i]] = er.torque(q[:, i], lo, hi)
+    return out
 
 
 def end_range_load(problem, sw, n: int = 2001) -> dict:

@@ -191,6 +191,37 @@ def test_the_wrist_presses_on_its_passive_end_range_not_on_a_bound(solved, probl
          m.upperPositionLimit[int(gm.golfer_v_idx[torso])]))
 
 
+def test_the_result_carries_the_passive_moments_the_dynamics_apply(solved, problem, tmp_path):
+    """``tau_passive``: on the wrist the double-exponential law at the swing's angles
+    (typed in: M exp((lo - q) / w) - M exp((q - hi) / w)) and what the NLP's own
+    dynamics apply there (``passive_torques``, CasADi), zero on the joints without an
+    end range; it survives a save and load, and a problem without passive moments
+    reports none."""
+    _, result = solved
+    gm, m = problem.gm, problem.gm.model
+    tp = np.asarray(result.tau_passive)
+    assert tp.shape == np.asarray(result.tau_net).shape
+    k = list(gm.golfer_joints).index("wrist")
+    i = int(gm.golfer_v_idx[k])
+    er, lo, hi = gm.end_range["wrist"], m.lowerPositionLimit[i], m.upperPositionLimit[i]
+    q = result.q[:, i]
+    law = er.moment * np.exp((lo - q) / er.width) - er.moment * np.exp((q - hi) / er.width)
+    np.testing.assert_allclose(tp[:, k], law, rtol=1e-12, atol=1e-12)
+    applied = np.asarray(problem.dyn.passive_torques.map(len(q))(result.q.T)).T
+    np.testing.assert_allclose(tp, applied[:, gm.golfer_v_idx], rtol=1e-12, atol=1e-12)
+    others = [j for j, name in enumerate(gm.golfer_joints) if name not in gm.end_range]
+    assert others and np.all(tp[:, others] == 0.0)
+    # the coarse optimum leans on it: its largest wrist moment is the reported peak
+    peak = result.metrics["end_range"]["wrist"]["peak_moment"]
+    assert np.abs(tp[:, k]).max() == pytest.approx(abs(peak), rel=2e-2)
+    result.save(tmp_path / "r")
+    np.testing.assert_array_equal(SwingResult.load(tmp_path / "r").tau_passive, tp)
+    from golfpin.report import passive_moments
+
+    hard = SwingProblem(load_model(), SwingConfig(joint_limits="hard"))
+    assert np.all(passive_moments(hard, result.q) == 0.0)
+
+
 def test_an_old_urdf_without_end_ranges_is_warned_about(tmp_path, capsys):
     """A URDF written before the passive end ranges (no <golfpin:end_range>) keeps hard
     limits; the free default then risks the stalled refinement, and optimize says so
