@@ -45,7 +45,8 @@ ARRAYS = {
     "tau_net": "Hill-scaled generator torques (N m), (n, 4); the passive end-range "
                "moments are not in it (tau_passive, metrics.end_range)",
     "tau_passive": "passive end-range moments on the same joints (N m), (n, 4): zero "
-                   "where a joint has none (results saved before it was added lack it)",
+                   "where a joint has none and on every joint with joint_limits = "
+                   "'hard' (results saved before it was added lack it)",
     "t_colloc": "collocation-grid times of the swing (s), (k,)",
     "x_colloc": "swing states on the collocation grid, (k, nx)",
     "u_colloc": "swing controls on the collocation grid: activation rates (N m/s), then "

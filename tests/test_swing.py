@@ -193,11 +193,14 @@ def test_the_wrist_presses_on_its_passive_end_range_not_on_a_bound(solved, probl
 
 def test_the_result_carries_the_passive_moments_the_dynamics_apply(solved, problem, tmp_path):
     """``tau_passive``: on the wrist the double-exponential law at the swing's angles
-    (typed in: M exp((lo - q) / w) - M exp((q - hi) / w)) and what the NLP's own
-    dynamics apply there (``passive_torques``, CasADi), zero on the joints without an
-    end range; it survives a save and load, and a problem without passive moments
-    reports none."""
-    _, result = solved
+    (typed in: M exp((lo - q) / w) - M exp((q - hi) / w)), and on every joint what the
+    NLP's dynamics add to the generators and the shaft there (``joint_torques`` minus
+    both, CasADi), zero on the joints without an end range; it survives a save and
+    load, and a problem without passive moments (hard limits, or a URDF without
+    end ranges) reports none, as its dynamics apply none."""
+    from golfpin.report import passive_moments
+
+    solution, result = solved
     gm, m = problem.gm, problem.gm.model
     tp = np.asarray(result.tau_passive)
     assert tp.shape == np.asarray(result.tau_net).shape
@@ -207,19 +210,39 @@ def test_the_result_carries_the_passive_moments_the_dynamics_apply(solved, probl
     q = result.q[:, i]
     law = er.moment * np.exp((lo - q) / er.width) - er.moment * np.exp((q - hi) / er.width)
     np.testing.assert_allclose(tp[:, k], law, rtol=1e-12, atol=1e-12)
-    applied = np.asarray(problem.dyn.passive_torques.map(len(q))(result.q.T)).T
-    np.testing.assert_allclose(tp, applied[:, gm.golfer_v_idx], rtol=1e-12, atol=1e-12)
+
+    def added(prob, res):
+        """Per sample, the golfer joints' torque beyond the generators and the shaft."""
+        dyn, idx = prob.dyn, prob.gm.golfer_v_idx
+        out = []
+        for qj, vj, Tj in zip(res.q, res.v, res.tau_pre, strict=True):
+            tau = np.asarray(dyn.joint_torques(qj, vj, Tj)).ravel()
+            tau -= np.asarray(dyn.shaft_torques(qj, vj)).ravel()
+            tau[idx] -= np.asarray(dyn.hill(vj[idx], Tj)).ravel()
+            out.append(tau[idx])
+        return np.array(out)
+
+    np.testing.assert_allclose(tp, added(problem, result), rtol=1e-12, atol=1e-9)
     others = [j for j, name in enumerate(gm.golfer_joints) if name not in gm.end_range]
     assert others and np.all(tp[:, others] == 0.0)
-    # the coarse optimum leans on it: its largest wrist moment is the reported peak
+    # the coarse optimum leans on it: on the reported metric's own grid its largest
+    # wrist moment is the reported peak
+    sw = solution["swing"]
+    fine = passive_moments(problem, sw.sample(problem.vars.q, np.linspace(sw.t0, sw.tf, 2001)))
     peak = result.metrics["end_range"]["wrist"]["peak_moment"]
-    assert np.abs(tp[:, k]).max() == pytest.approx(abs(peak), rel=2e-2)
+    assert np.abs(fine[:, k]).max() == pytest.approx(abs(peak), rel=1e-12)
+    assert abs(peak) > er.moment
     result.save(tmp_path / "r")
     np.testing.assert_array_equal(SwingResult.load(tmp_path / "r").tau_passive, tp)
-    from golfpin.report import passive_moments
 
-    hard = SwingProblem(load_model(), SwingConfig(joint_limits="hard"))
-    assert np.all(passive_moments(hard, result.q) == 0.0)
+    from golfpin.model import DEFAULT_URDF
+
+    text = DEFAULT_URDF.read_text()
+    line = next(ln for ln in text.splitlines() if "golfpin:end_range" in ln)
+    for none in (SwingProblem(load_model(), SwingConfig(joint_limits="hard")),
+                 SwingProblem(load_model(text=text.replace(line + "\n", "")), SwingConfig())):
+        assert np.all(passive_moments(none, result.q) == 0.0)
+        np.testing.assert_allclose(added(none, result), 0.0, atol=1e-9)
 
 
 def test_an_old_urdf_without_end_ranges_is_warned_about(tmp_path, capsys):
