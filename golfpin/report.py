@@ -150,12 +150,12 @@ def passive_moments(problem, q: np.ndarray) -> np.ndarray:
     end range and everywhere when the problem leaves them out (``joint_limits =
     "hard"``)."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
-    out = np.zeros((q.shape[0], len(problem.gm.golfer_joints)))
+    golfer = list(problem.gm.golfer_joints)
+    out = np.zeros((q.shape[0], len(golfer)))
     if not problem.dyn.passive:
         return out
-    column = {i: k for k, i in enumerate(problem.gm.golfer_v_idx.tolist())}
-    for _, i, er, lo, hi in problem.gm.end_range_joints():
-        out[:, column[i]] = er.torque(q[:, i], lo, hi)
+    for name, i, er, lo, hi in problem.gm.end_range_joints():
+        out[:, golfer.index(name)] = er.torque(q[:, i], lo, hi)
     return out
 
 
@@ -168,9 +168,11 @@ def end_range_load(problem, sw, n: int = 2001) -> dict:
         return {}
     t = np.linspace(sw.t0, sw.tf, n)
     q = sw.sample(problem.vars.q, t)
+    moments = passive_moments(problem, q)
+    golfer = list(problem.gm.golfer_joints)
     out = {}
-    for name, i, er, lo, hi in problem.gm.end_range_joints():
-        tau = er.torque(q[:, i], lo, hi)
+    for name, i, _, lo, hi in problem.gm.end_range_joints():
+        tau = moments[:, golfer.index(name)]
         j = int(np.argmax(np.abs(tau)))
         out[name] = {"beyond_lower_deg": float(np.degrees(max(lo - q[:, i].min(), 0.0))),
                      "beyond_upper_deg": float(np.degrees(max(q[:, i].max() - hi, 0.0))),
