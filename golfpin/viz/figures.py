@@ -56,34 +56,44 @@ def line_by_label(ax, label: str):
 
 # --------------------------------------------------------------------- Fig. 2
 def fig_torques(result: SwingResult) -> tuple[Figure, dict]:
-    """Fig. 2: (a) activation torque T_pre and (b) velocity-scaled torque, per joint.
+    """Fig. 2: (a) activation torque T_pre and (b) velocity-scaled torque, per joint;
+    in (b) dashed, in the joint's colour, the passive end-range moment of each joint
+    that has one (``tau_passive``; a result saved before it was kept has none).
 
     Returns
     -------
     fig : Figure
-        Two axes; one line per joint, labelled with the joint name.
+        Two axes; one line per joint, labelled with the joint name (the passive
+        moments ``"<joint> passive end range"``).
     data : dict
-        ``t`` (s), ``tau_pre`` and ``tau_net`` (N m, ``(n, 4)``), ``joints``.
+        ``t`` (s), ``tau_pre``, ``tau_net`` and ``tau_passive`` (N m, ``(n, 4)``, or
+        None), ``joints``.
     """
     _need(result, "t", "tau_pre", "tau_net")
     t = np.asarray(result.t, float)
     pre, net = np.asarray(result.tau_pre, float), np.asarray(result.tau_net, float)
-    for name, arr in (("tau_pre", pre), ("tau_net", net)):
-        if arr.shape != (t.size, len(JOINTS)):
+    passive = result.arrays.get("tau_passive")
+    passive = None if passive is None else np.asarray(passive, float)
+    for name, arr in (("tau_pre", pre), ("tau_net", net), ("tau_passive", passive)):
+        if arr is not None and arr.shape != (t.size, len(JOINTS)):
             raise ResultError(f"result array '{name}' has shape {arr.shape}, "
                               f"expected ({t.size}, {len(JOINTS)})")
     fig, (ax_a, ax_b) = _figure(2)
     for ax, arr, title in ((ax_a, pre, "(a) Activation torque $T_{pre}$"),
                            (ax_b, net, "(b) Velocity-scaled input torque")):
         for j, joint in enumerate(JOINTS):
-            ax.plot(t, arr[:, j], label=joint)
+            (line,) = ax.plot(t, arr[:, j], label=joint)
+            if ax is ax_b and passive is not None and np.any(passive[:, j] != 0.0):
+                ax.plot(t, passive[:, j], ls="--", color=line.get_color(),
+                        label=f"{joint} passive end range")
         ax.set_xlabel("time from start of downswing (s)")
         ax.set_ylabel("torque (N m)")
         ax.set_title(title)
         ax.axhline(0.0, color="0.6", lw=0.6, label="_zero")
         ax.legend(loc="best", fontsize="small")
         ax.grid(alpha=0.3)
-    return fig, {"t": t, "tau_pre": pre, "tau_net": net, "joints": JOINTS}
+    return fig, {"t": t, "tau_pre": pre, "tau_net": net, "tau_passive": passive,
+                 "joints": JOINTS}
 
 
 # --------------------------------------------------------------------- Fig. 3

@@ -15,6 +15,7 @@ from scipy.integrate import solve_ivp
 
 from golfpin.ball.flight import simulate
 from golfpin.model import GolferModel, load_model
+from golfpin.report import passive_moments
 from golfpin.result import SwingResult
 from golfpin.swing import SwingConfig, SwingProblem, numeric_rhs
 
@@ -66,6 +67,7 @@ def make_demo_result(gm: GolferModel | None = None, duration: float = 0.25,
                "downswing_time": duration, "impact_height": float(centre[2] - problem.ball.radius)}
     return SwingResult(
         arrays={"t": t, "q": q, "v": v, "tau_pre": tau_pre, "tau_net": tau_net,
+                "tau_passive": passive_moments(problem, q),
                 "t_colloc": t[k_idx], "x_colloc": x_colloc, "u_colloc": u_colloc,
                 "ball_t": ball_t, "ball_pos": ball[:, 0:3], "ball_vel": ball[:, 3:6],
                 "ball_spin": ball[:, 6:9]},

@@ -24,6 +24,35 @@ def test_fig2_plots_the_torque_arrays(result):
     assert np.array_equal(data["tau_net"], result.tau_net)
 
 
+def test_fig2_draws_the_passive_end_range_moments_in_their_joints_colour(result, gm):
+    """Panel (b) draws each nonzero column of ``tau_passive`` dashed in its joint's
+    colour (the demo swing's wrist travels past its URDF limits, so its moment there
+    exceeds the end range's value at a limit); a result saved without the array
+    draws what it always did."""
+    passive = np.asarray(result.tau_passive)
+    wrist = figures.JOINTS.index("wrist")
+    assert np.abs(passive[:, wrist]).max() > gm.end_range["wrist"].moment
+    fig, data = figures.fig_torques(result)
+    ax_pre, ax_net = fig.axes
+    drawn = [j for j, joint in enumerate(figures.JOINTS) if np.any(passive[:, j] != 0.0)]
+    assert wrist in drawn
+    for j in drawn:
+        joint = figures.JOINTS[j]
+        line = line_by_label(ax_net, f"{joint} passive end range")
+        assert line.get_linestyle() == "--"
+        assert line.get_color() == line_by_label(ax_net, joint).get_color()
+        assert np.array_equal(line.get_ydata(), passive[:, j])
+    labels = [ln.get_label() for ln in ax_net.get_lines()] + \
+        [ln.get_label() for ln in ax_pre.get_lines()]
+    assert sum("passive" in lab for lab in labels) == len(drawn)
+    old = SwingResult(**{**result.__dict__,
+                         "arrays": {k: v for k, v in result.arrays.items()
+                                    if k != "tau_passive"}})
+    fig_old, data_old = figures.fig_torques(old)
+    assert data_old["tau_passive"] is None
+    assert not any("passive" in ln.get_label() for ax in fig_old.axes for ln in ax.get_lines())
+
+
 def _face_in_grip(gm, q):
     """Face centre in the grip frame, written out with rotations (independent path)."""
     d = gm.model.createData()
