@@ -58,7 +58,7 @@ def line_by_label(ax, label: str):
 def fig_torques(result: SwingResult) -> tuple[Figure, dict]:
     """Fig. 2: (a) activation torque T_pre and (b) velocity-scaled torque, per joint;
     in (b) dashed, in the joint's colour, the passive end-range moment of each joint
-    that has one (``tau_passive``; a result saved before it was kept has none).
+    that has one (``tau_passive``; a result saved before golfpin kept it has none).
 
     Returns
     -------
