@@ -191,6 +191,16 @@ def test_the_wrist_presses_on_its_passive_end_range_not_on_a_bound(solved, probl
          m.upperPositionLimit[int(gm.golfer_v_idx[torso])]))
 
 
+def _without_end_ranges():
+    """The default model from a URDF written before the passive end ranges (its
+    <golfpin:end_range> line removed)."""
+    from golfpin.model import DEFAULT_URDF
+
+    text = DEFAULT_URDF.read_text()
+    line = next(ln for ln in text.splitlines() if "golfpin:end_range" in ln)
+    return load_model(text=text.replace(line + "\n", ""))
+
+
 def test_the_result_carries_the_passive_moments_the_dynamics_apply(solved, problem, tmp_path):
     """``tau_passive``: on the wrist the double-exponential law at the swing's angles
     (typed in: M exp((lo - q) / w) - M exp((q - hi) / w)), and on every joint what the
@@ -235,12 +245,8 @@ def test_the_result_carries_the_passive_moments_the_dynamics_apply(solved, probl
     result.save(tmp_path / "r")
     np.testing.assert_array_equal(SwingResult.load(tmp_path / "r").tau_passive, tp)
 
-    from golfpin.model import DEFAULT_URDF
-
-    text = DEFAULT_URDF.read_text()
-    line = next(ln for ln in text.splitlines() if "golfpin:end_range" in ln)
     for none in (SwingProblem(load_model(), SwingConfig(joint_limits="hard")),
-                 SwingProblem(load_model(text=text.replace(line + "\n", "")), SwingConfig())):
+                 SwingProblem(_without_end_ranges(), SwingConfig())):
         assert np.all(passive_moments(none, result.q) == 0.0)
         np.testing.assert_allclose(added(none, result), 0.0, atol=1e-9)
 
@@ -249,11 +255,7 @@ def test_an_old_urdf_without_end_ranges_is_warned_about(tmp_path, capsys):
     """A URDF written before the passive end ranges (no <golfpin:end_range>) keeps hard
     limits; the free default then risks the stalled refinement, and optimize says so
     before it solves."""
-    from golfpin.model import DEFAULT_URDF
-
-    text = DEFAULT_URDF.read_text()
-    line = next(ln for ln in text.splitlines() if "golfpin:end_range" in ln)
-    old = load_model(text=text.replace(line + "\n", ""))
+    old = _without_end_ranges()
     problem = SwingProblem(old, SwingConfig())
     assert problem.passive_range("wrist") is None
     (notice,) = problem.notices()
