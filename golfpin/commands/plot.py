@@ -3,13 +3,16 @@
 Writes ``fig2_torques``, ``fig3_shaft_deflection``, ``fig4_ball_flight`` and
 ``fig5_grip_kinematics`` as PNG and PDF into ``--out``. Reads the saved result
 only. Exit 2 on a missing or corrupt result, or a result from another URDF
-(``--urdf``). A failed result is drawn with a red "FAILED: reason" title and a
+(``--urdf``). A figure whose arrays the result lacks (or holds misshapen) is
+left out with one line on stderr that names it and the array; the others are
+written. A failed result is drawn with a red "FAILED: reason" title and a
 faint "FAILED" across every figure, and a warning on the terminal.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 
@@ -41,7 +44,10 @@ def run(args: argparse.Namespace) -> int:
     check_output_dir(args.out, "--out")
     result, gm = load_replay(args.result, args.urdf)
     warn_if_failed(result, args.result, "plot")
-    figures = all_figures(result, gm)
+    skipped: dict = {}
+    figures = all_figures(result, gm, skipped=skipped)
+    for name, why in skipped.items():
+        print(f"golfpin plot: {NAMES[name]} left out: {why}", file=sys.stderr)
     args.out.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, (fig, _data) in figures.items():

@@ -270,26 +270,31 @@ def fig_grip(result: SwingResult, gm: GolferModel) -> tuple[Figure, dict]:
 
 
 # ------------------------------------------------------------------- all four
-def all_figures(result: SwingResult, gm: GolferModel | None = None) -> dict:
+def all_figures(result: SwingResult, gm: GolferModel | None = None,
+                skipped: dict | None = None) -> dict:
     """Every figure the result has data for: ``name -> (figure, data)``.
 
-    A figure whose arrays are missing from the result is left out (a result of a
-    failed solve may lack the flight); a result with none of them raises
-    ResultError.
+    A figure whose arrays are missing from the result or do not fit it is left out
+    (a result of a failed solve may lack the flight); its name and the reason go
+    into ``skipped`` (``name -> message``) when a dict is given, so that a caller
+    can tell the user. A result with none of them raises ResultError.
     """
     gm = gm or load_model(text=result.urdf_text)
     makers = {"torques": lambda: fig_torques(result),
               "shaft": lambda: fig_shaft_deflection(result, gm),
               "flight": lambda: fig_ball_flight(result),
               "grip": lambda: fig_grip(result, gm)}
-    out, errors = {}, []
+    out, errors = {}, {}
     for name, make in makers.items():
         try:
             out[name] = make()
         except ResultError as exc:
-            errors.append(f"{NAMES[name]}: {exc}")
+            errors[name] = str(exc)
     if not out:
-        raise ResultError("no figure can be drawn: " + "; ".join(errors))
+        raise ResultError("no figure can be drawn: " + "; ".join(
+            f"{NAMES[name]}: {why}" for name, why in errors.items()))
+    if skipped is not None:
+        skipped.update(errors)
     return out
 
 

@@ -165,6 +165,28 @@ def test_plot_without_flight_draws_the_rest(result, gm, tmp_path):
         v for k, v in figures.NAMES.items() if k != "flight")
 
 
+def test_plot_command_names_each_figure_it_leaves_out(result, tmp_path, capsys):
+    """A saved result without the flight arrays and with a misshapen ``tau_net``:
+    ``golfpin plot`` writes the two figures it can, exits 0 and says on stderr, one
+    line each, which figures it left out and which array stopped them."""
+    arrays = {k: v for k, v in result.arrays.items() if not k.startswith("ball_")}
+    arrays["tau_net"] = arrays["tau_net"][:, :3]
+    partial = SwingResult(**{**result.__dict__, "arrays": arrays})
+    saved = partial.save(tmp_path / "partial")
+    out = tmp_path / "figs"
+    assert main(["plot", str(saved), "--out", str(out), "--format", "png"]) == 0
+    captured = capsys.readouterr()
+    assert sorted(p.stem for p in out.iterdir()) == sorted(
+        [figures.NAMES["shaft"], figures.NAMES["grip"]])
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 2, captured.err
+    assert figures.NAMES["torques"] in lines[0] and "'tau_net'" in lines[0]
+    assert figures.NAMES["flight"] in lines[1] and "'ball_" in lines[1]
+    skipped = {}
+    figures.all_figures(partial, skipped=skipped)
+    assert sorted(skipped) == ["flight", "torques"]
+
+
 def test_plot_errors_exit_2(result_dir, tmp_path, capsys):
     assert main(["plot", str(tmp_path / "nothing"), "--out", str(tmp_path / "f")]) == 2
     assert "missing" in capsys.readouterr().err
