@@ -101,6 +101,49 @@ def test_a_read_only_out_is_refused_before_the_solve(tmp_path, capsys):
         ro.chmod(0o700)
 
 
+def test_an_out_where_no_file_can_be_created_is_refused_before_the_solve(
+        tmp_path, capsys, monkeypatch):
+    """The permission bits can allow what the file system refuses (root, /sys, a
+    read-only mount): a file is created and removed in the nearest existing directory
+    before the solve, and its failure is the one-line error."""
+    import golfpin.commands._common as common
+
+    def refuse(*args, **kwargs):
+        raise OSError(errno.EROFS, "Read-only file system")
+
+    monkeypatch.setattr(common.tempfile, "mkstemp", refuse)
+    assert main(["optimize", "--out", str(tmp_path / "run"), "--quiet"]) == 2
+    _one_line_error(capsys, "--out", f"no file can be created in {tmp_path}",
+                    "Read-only file system")
+    assert not (tmp_path / "run").exists()
+    monkeypatch.undo()
+    assert not any(p.name.startswith(".golfpin-probe-") for p in tmp_path.iterdir())
+
+
+def test_a_save_that_fails_after_the_solve_saves_elsewhere(tmp_path, capsys, monkeypatch):
+    """The disk fills during the solve: the result goes to a new temporary directory,
+    which the error names, and nothing of the solve is lost."""
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(COARSE)
+    out = tmp_path / "run"
+    save = SwingResult.save
+
+    def full(self, directory):
+        if Path(directory) == out:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return save(self, directory)
+
+    monkeypatch.setattr(SwingResult, "save", full)
+    monkeypatch.setattr("tempfile.tempdir", str(tmp_path))
+    assert main(["optimize", "--config", str(cfg), "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert f"could not save the result in {out} (No space left on device)" in err
+    rescue = Path(err.split("saved it in ")[1].split(" instead")[0])
+    assert rescue.parent == tmp_path and rescue.name.startswith("golfpin-unsaved-")
+    saved = SwingResult.load(rescue)
+    assert saved.arrays["t"].size > 0 and saved.failure.startswith("Maximum_Iter")
+
+
 def test_an_existing_result_is_kept_without_force(tmp_path, capsys):
     out = tmp_path / "run"
     _a_result().save(out)

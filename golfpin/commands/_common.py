@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import tempfile
 import tomllib
 from pathlib import Path
 
@@ -170,6 +171,15 @@ def _check_parents(path: Path, option: str) -> None:
         raise SpecError(option, str(path), f"a path under directories ({existing} is a file)")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise SpecError(option, str(path), f"a writable location ({existing} is read-only)")
+    # os.access trusts the permission bits; root passes them everywhere, and some
+    # file systems (/sys, /proc, a read-only mount) refuse only the write itself
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".golfpin-probe-", dir=existing)
+    except OSError as exc:
+        raise SpecError(option, str(path), f"a writable location (no file can be created "
+                        f"in {existing}: {exc.strerror or exc})") from None
+    os.close(fd)
+    os.unlink(probe)
 
 
 def result_in(directory: Path) -> bool:

@@ -112,9 +112,7 @@ def _solve_and_save(args, problem, guard: PostSolveGuard, replaced: str | None,
     try:
         result.save(args.out)
     except OSError as exc:
-        print(f"golfpin optimize: error: could not save the result in {args.out}: "
-              f"{exc.strerror or exc}", file=sys.stderr)
-        return 1
+        return _save_elsewhere(result, args.out, exc)
     print(summary_table(result))
     print(f"wrote {args.out / 'result.npz'} and {args.out / 'result.json'}")
     if replaced is not None:
@@ -135,3 +133,22 @@ def _solve_and_save(args, problem, guard: PostSolveGuard, replaced: str | None,
               f"{args.out}", file=sys.stderr)
         return 1
     return 0
+
+
+def _save_elsewhere(result, out: Path, exc: OSError) -> int:
+    """The result could not be written to ``--out`` (checked before the solve, so the
+    disk filled or the directory changed meanwhile): save it in a new temporary
+    directory instead, so that the solve is not lost, and say where. Exit 1."""
+    import tempfile
+
+    reason = exc.strerror or str(exc)
+    try:
+        rescue = Path(tempfile.mkdtemp(prefix="golfpin-unsaved-"))
+        result.save(rescue)
+    except OSError as exc2:
+        print(f"golfpin optimize: error: could not save the result in {out} ({reason}) "
+              f"nor in a temporary directory ({exc2.strerror or exc2})", file=sys.stderr)
+        return 1
+    print(f"golfpin optimize: error: could not save the result in {out} ({reason}); "
+          f"saved it in {rescue} instead", file=sys.stderr)
+    return 1
