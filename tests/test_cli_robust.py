@@ -55,6 +55,19 @@ def _snapshot(d: Path) -> dict:
     (b"[swing.ipopt.options]\nfoo_bar = 1\n", ["swing.ipopt.options.foo_bar = 1",
                                                 "No such IPOPT option"]),
     (b"[swing.ipopt.options]\nmax_cpu_time = \"soon\"\n", ["swing.ipopt.options.max_cpu_time"]),
+    # every option a solve passes Ipopt is asked about before the first mesh, with
+    # Ipopt's own range or settings (a warm or refined option reaches Ipopt only at
+    # the second mesh; a linear solver's library only when it is used)
+    (b"[swing.ipopt]\nprint_level = 99\n", ["swing.ipopt.print_level = 99",
+                                            "0 <= value <= 12"]),
+    (b"[swing.ipopt]\nwarm_start_push = -1.0\n", ["swing.ipopt.warm_start_push = -1.0",
+                                                  "0 < value"]),
+    (b"[swing.ipopt]\nlinear_solver = \"ma57\"\n", ["swing.ipopt.linear_solver = 'ma57'",
+                                                   "a linear solver this Ipopt has"]),
+    (b"[swing.ipopt.warm_options]\nfoo_bar = 1\n", ["swing.ipopt.warm_options.foo_bar = 1",
+                                                     "No such IPOPT option"]),
+    (b"[swing.ipopt.refined_options]\nalpha_for_y = \"sideways\"\n",
+     ["swing.ipopt.refined_options.alpha_for_y = 'sideways'", "one of primal, ", "full"]),
     (b"[club]\nhead_com = 3.0\n", ["club.head_com = 3.0", "a list of numbers"]),
     (b"[golfer]\nsex = 1\n", ["golfer.sex = 1", "a string"]),
     (b"[swing]\nrestitution = 2.0\n", ["swing.restitution = 2.0"]),

@@ -228,6 +228,10 @@ def test_a_grid_is_every_combination_in_file_order(tmp_path, capsys):
     ("[club]\nloft = 99\n[sweep]\n\"golfer.height\" = [1.7]\n", "club.loft"),
     ("[sweeps]\n\"golfer.height\" = [1.7]\n", "table [sweeps]"),
     ("[golfer]\nheight = 1.7\n", "sweep"),
+    ('[swing.ipopt.options]\nfoo_bar = 1\n[sweep]\n"golfer.height" = [1.7]\n',
+     "swing.ipopt.options.foo_bar"),
+    ('[sweep]\n"swing.ipopt.options.max_iter" = [100, -3]\n',
+     "sweep design 1 (swing.ipopt.options.max_iter=-3): swing.ipopt.options.max_iter"),
 ])
 def test_bad_sweep_files_are_refused_naming_the_field(tmp_path, capsys, sweep, field):
     f = tmp_path / "bad.toml"

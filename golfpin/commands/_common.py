@@ -130,33 +130,6 @@ def check_types(table: str, data: dict, dataclass_type) -> None:
             raise SpecError(f"{table}.{f.name}", data[f.name], _kind(example) + inner)
 
 
-def check_ipopt_options(options, table: str = "swing.ipopt.options") -> None:
-    """Ask Ipopt itself about each pass-through option, before any solve.
-
-    Ipopt refuses an unknown name or a bad value only when the solver is created
-    for the first NLP, which would end the run in a failed "result". A one-variable
-    probe problem per option finds it in milliseconds; Ipopt's own printout of the
-    refusal is silenced.
-    """
-    import casadi as ca
-
-    x = ca.SX.sym("x")
-    for name, value in dict(options or {}).items():
-        saved = os.dup(1)
-        try:
-            with open(os.devnull, "w") as null:
-                os.dup2(null.fileno(), 1)
-                ca.nlpsol("probe", "ipopt", {"x": x, "f": x * x},
-                          {"ipopt": {name: value, "print_level": 0}, "print_time": False})
-        except RuntimeError as exc:
-            why = str(exc).strip().splitlines()[-1].split(": ", 1)[-1][-120:]
-            raise SpecError(f"{table}.{name}", value, f"an option Ipopt accepts ({why})") from None
-        finally:
-            sys.stdout.flush()
-            os.dup2(saved, 1)
-            os.close(saved)
-
-
 def _nearest_existing(path: Path) -> Path:
     p = path.absolute()
     while not p.exists() and p != p.parent:

@@ -24,7 +24,6 @@ from pathlib import Path
 
 from golfpin.commands._common import (
     PostSolveGuard,
-    check_ipopt_options,
     check_result_dir,
     describe_result,
     load_config,
@@ -56,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
     from golfpin.club import ClubSpec
     from golfpin.errors import SpecError
     from golfpin.model import load_model
+    from golfpin.ocp.ipopt import check_ipopt
     from golfpin.swing import SwingConfig, SwingProblem
     from golfpin.urdf import build_urdf
 
@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         if args.urdf is not None and args.urdf.is_dir():
             raise SpecError("--urdf", str(args.urdf), "a URDF file (it is a directory)")
         gm = load_model(args.urdf)
-    check_ipopt_options(config.ipopt.options)
+    check_ipopt(config.ipopt, "swing.ipopt")
     check_result_dir(args.out, args.force)
     replaced = describe_result(args.out) if result_in(args.out) else None
     problem = SwingProblem(gm, config)

@@ -16,14 +16,15 @@ import ctypes
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 from pathlib import Path
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
-__all__ = ["Ipopt", "IterationRecorder", "Progress", "limit_threads", "printer"]
+__all__ = ["Ipopt", "IterationRecorder", "Progress", "check_ipopt", "limit_threads",
+           "printer"]
 
 
 @lru_cache(maxsize=1)
@@ -155,6 +156,99 @@ class Ipopt:
         if refined:
             opts.update(self.refined_options or {})
         return {f"ipopt.{k}": v for k, v in opts.items()}
+
+
+def _ipopt_says(printed: str) -> str:
+    """The allowed values from Ipopt's printout of a refused option: its range
+    (``0 <= value <= 12``) or its valid settings; empty if it printed neither."""
+    import re
+
+    lines = printed.splitlines()
+    if "Valid Settings:" in printed:
+        i = lines.index(next(ln for ln in lines if ln.strip() == "Valid Settings:"))
+        names = [ln.split()[0] for ln in lines[i + 1:] if ln.startswith("\t") and ln.split()]
+        return "one of " + ", ".join(names)
+    for ln in lines:
+        m = re.fullmatch(r"\s*(\S+) (<=?) \((.*)\) (<=?) (\S+)\s*", ln)
+        if m:
+            return f"{m.group(1)} {m.group(2)} value {m.group(4)} {m.group(5)}"
+    return ""
+
+
+@cache
+def _refusal(name: str, value, kind: str) -> str | None:
+    """Why Ipopt refuses the option ``name = value`` of Python type ``kind`` (the
+    cache's key: ``1``, ``1.0`` and ``True`` hash alike), or None if it takes it: a
+    one-variable problem is created with it (a linear solver is also used once, since
+    a missing library shows only then), Ipopt's printout caught and read (CasADi
+    prints it through Python's ``sys.stdout``, Ipopt's own C code to file descriptor
+    1: both are caught)."""
+    import contextlib
+    import io
+    import os
+    import sys
+    import tempfile
+
+    x = ca.SX.sym("x")
+    opts = {"print_level": 0, name: value} if name != "print_level" else {name: value}
+    libc = ctypes.CDLL(None)
+    sys.stdout.flush()
+    saved = os.dup(1)
+    text = io.StringIO()
+    with tempfile.TemporaryFile(mode="w+") as caught:
+        try:
+            os.dup2(caught.fileno(), 1)
+            with contextlib.redirect_stdout(text):
+                try:
+                    solver = ca.nlpsol("probe", "ipopt", {"x": x, "f": x * x},
+                                       {"ipopt": opts, "print_time": False})
+                    if name == "linear_solver":
+                        solver(x0=1.0)
+                        status = solver.stats()["return_status"]
+                        if status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+                            return f"a linear solver this Ipopt has ({status})"
+                    return None
+                except RuntimeError as exc:
+                    last = str(exc).strip().splitlines()[-1].split(": ", 1)[-1]
+            libc.fflush(None)
+            caught.seek(0)
+            said = _ipopt_says(text.getvalue() + "\n" + caught.read())
+            return said or f"an option Ipopt accepts ({last[-120:]})"
+        finally:
+            libc.fflush(None)
+            os.dup2(saved, 1)
+            os.close(saved)
+
+
+def check_ipopt(ip: Ipopt, table: str = "ipopt") -> None:
+    """Ask Ipopt itself, before any solve, about every option a solve with ``ip``
+    passes it: the fields (``tol``, ``acceptable_tol``, ``linear_solver``,
+    ``print_level``, ``warm_mu_init``, ``close_mu_init``, ``warm_start_push``) and the
+    ``options``, ``warm_options`` and ``refined_options`` tables. Ipopt refuses a bad
+    name or value only when the solver is created for an NLP (a warm or refined
+    option at the second mesh), which would end the run with a failed result after
+    the first mesh's work. Each distinct option is probed once a process
+    (milliseconds). Raises :class:`~golfpin.errors.SpecError` naming
+    ``<table>.<field>`` and what Ipopt allows."""
+    from golfpin.errors import SpecError
+
+    probes = [(f"{table}.{f}", f, getattr(ip, f)) for f in
+              ("tol", "acceptable_tol", "print_level", "linear_solver")]
+    probes += [(f"{table}.{f}", "mu_init", getattr(ip, f))
+               for f in ("warm_mu_init", "close_mu_init") if getattr(ip, f) is not None]
+    probes += [(f"{table}.warm_start_push", o, ip.warm_start_push)
+               for o in ("warm_start_bound_push", "warm_start_bound_frac",
+                         "warm_start_slack_bound_push", "warm_start_slack_bound_frac",
+                         "warm_start_mult_bound_push")]
+    for tab in ("options", "warm_options", "refined_options"):
+        probes += [(f"{table}.{tab}.{k}", k, v) for k, v in (getattr(ip, tab) or {}).items()]
+    for label, name, value in probes:
+        try:
+            why = _refusal(name, value, type(value).__name__)
+        except TypeError:  # an unhashable value (a list): Ipopt takes none
+            why = "a number or a string"
+        if why is not None:
+            raise SpecError(label, value, why)
 
 
 @dataclass(frozen=True)

@@ -280,15 +280,18 @@ def _check_base(base: dict, varied: list[str]) -> None:
 
 def validate_tables(tables: dict) -> tuple[GolferSpec, ClubSpec, SwingConfig]:
     """The golfer, club and swing of ``tables``, checked as far as a solve would check
-    them before it starts: the URDF is built and loaded and the swing problem stated
-    (about 30 ms)."""
+    them before it starts: the URDF is built and loaded, Ipopt asked about every option
+    (:func:`~golfpin.ocp.ipopt.check_ipopt`, each distinct one once a process) and the
+    swing problem stated (about 30 ms)."""
     from golfpin.model import load_model
+    from golfpin.ocp.ipopt import check_ipopt
     from golfpin.swing import SwingProblem
     from golfpin.urdf import build_urdf
 
     golfer = GolferSpec.from_dict(tables.get("golfer", {}))
     club = ClubSpec.from_dict(tables.get("club", {}))
     config = SwingConfig.from_dict(tables.get("swing", {}))
+    check_ipopt(config.ipopt, "swing.ipopt")
     SwingProblem(load_model(text=build_urdf(golfer, club)), config)
     return golfer, club, config
 
