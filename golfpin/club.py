@@ -79,6 +79,15 @@ class ShaftBody:
     i_axial: float
 
 
+def _numbers(value) -> np.ndarray | None:
+    """``value`` as a float array, or None where it is not a rectangular array of
+    numbers (ragged rows, strings), for the caller's SpecError."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+
+
 @dataclass(frozen=True)
 class ClubSpec:
     """A driver.
@@ -167,18 +176,19 @@ class ClubSpec:
         set_(self, "grip_point",
              check_real("club.grip_point", self.grip_point, 0, 0.5 * shaft, lo_open=False,
                         unit="m"))
-        inertia = np.asarray(self.head_inertia, dtype=float)
-        if inertia.shape != (3, 3) or not np.allclose(inertia, inertia.T) \
+        inertia = _numbers(self.head_inertia)
+        if inertia is None or inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)) \
+                or not np.allclose(inertia, inertia.T) \
                 or np.any(np.linalg.eigvalsh(inertia) <= 0):
             raise SpecError("club.head_inertia", self.head_inertia,
                             "a symmetric positive definite 3x3 matrix (g cm^2)")
         set_(self, "head_inertia", tuple(tuple(float(x) for x in row) for row in inertia))
-        com = np.asarray(self.head_com, dtype=float)
-        if com.shape != (3,) or not np.all(np.isfinite(com)):
+        com = _numbers(self.head_com)
+        if com is None or com.shape != (3,) or not np.all(np.isfinite(com)):
             raise SpecError("club.head_com", self.head_com, "three finite numbers (mm)")
         set_(self, "head_com", tuple(float(x) for x in com))
-        table = np.asarray(self.ei_table, dtype=float)
-        if table.ndim != 2 or table.shape[1] != 2 or table.shape[0] < 2 \
+        table = _numbers(self.ei_table)
+        if table is None or table.ndim != 2 or table.shape[1] != 2 or table.shape[0] < 2 \
                 or not np.all(np.isfinite(table)):
             raise SpecError("club.ei_table", self.ei_table,
                             "at least two (s [m], EI [N m^2]) pairs")
