@@ -230,13 +230,23 @@ class GolferSpec:
         return cls(**data)
 
 
-def load_toml(path: str | Path) -> dict:
-    """Read a TOML configuration file, with an error that names the file."""
+def load_toml(path: str | Path, name: str = "config") -> dict:
+    """Read a TOML configuration file, with an error that names the file (as ``name``:
+    the option or argument that gave it)."""
     p = Path(path)
+    if p.is_dir():
+        raise SpecError(name, str(p), "a TOML file (it is a directory)")
     try:
-        with p.open("rb") as fh:
-            return tomllib.load(fh)
+        raw = p.read_bytes()
     except FileNotFoundError:
-        raise SpecError("config", str(p), "an existing TOML file") from None
+        raise SpecError(name, str(p), "an existing TOML file") from None
+    except OSError as exc:
+        raise SpecError(name, str(p), f"a readable TOML file ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SpecError(name, str(p), f"UTF-8 text (byte {exc.start} is not)") from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise SpecError("config", str(p), f"valid TOML ({exc})") from None
+        raise SpecError(name, str(p), f"valid TOML ({exc})") from None

@@ -243,6 +243,18 @@ def test_bad_sweep_files_are_refused_naming_the_field(tmp_path, capsys, sweep, f
     assert not out.exists()
 
 
+def test_an_unreadable_sweep_file_is_refused_naming_it(tmp_path, capsys):
+    bad = tmp_path / "bytes.toml"
+    bad.write_bytes(b"\xff\xfe[sweep]\n")
+    for path, why in ((bad, "UTF-8 text (byte 0 is not)"),
+                      (tmp_path, "a TOML file (it is a directory)")):
+        assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--dry-run"]) == 2
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and f"sweep file = '{path}'" in err, err
+        assert why in err
+    assert not (tmp_path / "out").exists()
+
+
 @pytest.mark.parametrize("flags,field", [
     (["--workers", "2", "--scheduler", "tcp://127.0.0.1:9"], "--workers"),
     (["--workers", "0"], "--workers"),

@@ -147,7 +147,7 @@ def load_sweep(path: str | Path) -> Sweep:
     SpecError
         Naming the first field or value at fault; nothing has been written.
     """
-    return sweep_from_dict(load_toml(path))
+    return sweep_from_dict(load_toml(path, "sweep file"))
 
 
 def sweep_from_dict(data: dict) -> Sweep:
