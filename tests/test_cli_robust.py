@@ -200,6 +200,11 @@ def test_force_replaces_the_result_and_says_so(tmp_path, capsys):
     (["replay", "{res}", "--host", "0.0.0.0", "--html", "{tmp}/x.html"],
      ["--host = '0.0.0.0'", "live viewer"]),
     (["replay", "{res}", "--host", "no such host name!"], ["--host"]),
+    # 192.0.2.1 is TEST-NET-1 (RFC 5737), never an address of this machine
+    (["replay", "{res}", "--host", "192.0.2.1"],
+     ["--host = '192.0.2.1'", "192.0.2.1 is not one of its addresses"]),
+    (["replay", "{res}", "--zmq-url", "garbage"],
+     ["--zmq-url = 'garbage'", "tcp://HOST:PORT"]),
     (["replay", "{res}", "--speed", "nan"], ["replay speed = nan"]),
 ])
 def test_bad_flags_exit_2_naming_the_flag(tmp_path, capsys, argv, needles):

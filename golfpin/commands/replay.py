@@ -49,11 +49,31 @@ def _check_host(host: str) -> None:
 
     from golfpin.errors import SpecError
 
+    allowed = "an IPv4 address or host name of this machine (127.0.0.1, 0.0.0.0 for every "\
+        "interface)"
     try:
-        socket.getaddrinfo(host, None, socket.AF_INET, socket.SOCK_STREAM)
+        addr = socket.getaddrinfo(host, None, socket.AF_INET, socket.SOCK_STREAM)[0][4][0]
     except (socket.gaierror, UnicodeError):
-        raise SpecError("--host", host, "an IPv4 address or host name of this machine "
-                        "(127.0.0.1, 0.0.0.0 for every interface)") from None
+        raise SpecError("--host", host, allowed) from None
+    # a name that resolves to another machine's address: the server could not listen
+    # there, and would say only that no port is free
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        try:
+            probe.bind((addr, 0))
+        except OSError as exc:
+            raise SpecError("--host", host, f"{allowed}; {addr} is not one of its "
+                            f"addresses ({exc.strerror})") from None
+
+
+def _check_zmq_url(url: str) -> None:
+    import re
+
+    from golfpin.errors import SpecError
+
+    m = re.fullmatch(r"tcp://([^:/\s]+):(\d+)", url)
+    if m is None or not 0 < int(m.group(2)) < 65536:
+        raise SpecError("--zmq-url", url, "a ZeroMQ address tcp://HOST:PORT, as "
+                        "meshcat-server prints it (zmq_url=...)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -67,6 +87,8 @@ def run(args: argparse.Namespace) -> int:
     if args.host is not None and (args.html is not None or args.zmq_url):
         raise SpecError("--host", args.host, "given only for the live viewer this command "
                         "starts (not with --html or --zmq-url)")
+    if args.zmq_url is not None:
+        _check_zmq_url(args.zmq_url)
     host = LOOPBACK if args.host is None else args.host
     if host != LOOPBACK:
         _check_host(host)

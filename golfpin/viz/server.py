@@ -210,7 +210,10 @@ def connect_url(zmq_url: str, timeout: float = 3.0) -> tuple[meshcat.Visualizer,
     ViewerError
         If nothing answers at ``zmq_url`` within ``timeout`` seconds.
     """
-    window = _window(zmq_url, None)
+    try:
+        window = _window(zmq_url, None)
+    except zmq.ZMQError as exc:
+        raise ViewerError(f"cannot reach a meshcat server at {zmq_url}: {exc}") from None
     window.zmq_socket.setsockopt(zmq.RCVTIMEO, int(timeout * 1000))
     try:
         window.zmq_socket.send(b"url")
