@@ -48,6 +48,33 @@ def test_compare_refuses_wrong_labels(two, capsys):
     assert "--labels" in capsys.readouterr().err
 
 
+def test_compare_checks_out_before_it_reads_or_prints(two, tmp_path, capsys):
+    """``--out`` names its format by its suffix and must be writable: refused in one
+    line before the table is printed, nothing written; a PDF is a PDF."""
+    dirs, _ = two
+    a_file = tmp_path / "a_file"
+    a_file.write_text("keep")
+    for out, why in ((tmp_path / "cmp.txt", "ending in .png, .pdf, .svg"),
+                     (tmp_path / "figdir", "ending in .png, .pdf, .svg"),
+                     (a_file / "c.png", f"{a_file} is a file")):
+        assert main(["compare", str(dirs[0]), str(dirs[1]), "--out", str(out)]) == 2
+        captured = capsys.readouterr()
+        assert captured.out == "" and captured.err.count("\n") == 1, captured
+        assert "--out" in captured.err and why in captured.err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+    pdf = tmp_path / "cmp.pdf"
+    assert main(["compare", str(dirs[0]), str(dirs[1]), "--out", str(pdf)]) == 0
+    assert pdf.read_bytes()[:5] == b"%PDF-"
+
+
+def test_default_labels_alike_ask_for_labels(two, tmp_path, capsys):
+    dirs, _ = two
+    twin = tmp_path / dirs[0].name
+    SwingResult.load(dirs[1]).save(twin)
+    assert main(["compare", str(dirs[0]), str(twin), "--out", str(tmp_path / "c.png")]) == 2
+    assert "give --labels" in capsys.readouterr().err
+
+
 def test_compare_figure_plots_the_results_arrays(two, gm):
     _, results = two
     fig, data = fig_compare(results, ["long", "short"], [gm, gm])
