@@ -187,6 +187,18 @@ def test_plot_command_names_each_figure_it_leaves_out(result, tmp_path, capsys):
     assert sorted(skipped) == ["flight", "torques"]
 
 
+def test_plot_checks_every_file_before_writing_one(result_dir, tmp_path, capsys):
+    """A directory in the way of the third figure: refused in one line naming it,
+    and the first two figures are not written either."""
+    out = tmp_path / "figs"
+    (out / f"{figures.NAMES['flight']}.png").mkdir(parents=True)
+    assert main(["plot", str(result_dir), "--out", str(out), "--format", "png"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{figures.NAMES['flight']}.png" in err
+    assert "it is a directory" in err
+    assert sorted(p.name for p in out.iterdir()) == [f"{figures.NAMES['flight']}.png"]
+
+
 def test_plot_errors_exit_2(result_dir, tmp_path, capsys):
     assert main(["plot", str(tmp_path / "nothing"), "--out", str(tmp_path / "f")]) == 2
     assert "missing" in capsys.readouterr().err
