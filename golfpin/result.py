@@ -197,6 +197,9 @@ class SwingResult:
             raise ResultError(f"cannot read {jpath}: {exc.strerror}") from None
         _check_record(meta, jpath)
         try:
+            if not zipfile.is_zipfile(npath):  # else numpy reads it as a pickle and
+                # suggests loading it unsafely
+                raise ValueError("not a NumPy .npz archive (a zip file)")
             with np.load(npath, allow_pickle=False) as npz:
                 arrays = {k: npz[k] for k in npz.files}
         except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:

@@ -226,6 +226,8 @@ def test_bad_flags_exit_2_naming_the_flag(tmp_path, capsys, argv, needles):
         (d / "result.json").read_text().replace('"carry": 231.5', '"carry": 300.0')),
      "record checksum"),
     (lambda d: (d / "result.json").write_bytes(b"\x00\xff binary"), "is corrupt"),
+    (lambda d: (d / "result.npz").write_text("some text"),
+     "result.npz is corrupt: not a NumPy .npz archive"),
 ])
 def test_bad_result_files_exit_2_naming_the_file(tmp_path, capsys, damage, needle):
     res = tmp_path / "res"
