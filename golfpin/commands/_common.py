@@ -92,6 +92,15 @@ def _kind(example) -> str:
     return "a list"
 
 
+def _plural(example) -> str:
+    """``_kind`` of a list's items: "numbers", "strings in quotes", "lists"."""
+    if isinstance(example, str):
+        return "strings in quotes"
+    if isinstance(example, bool):
+        return "true or false values"
+    return _kind(example).replace("a ", "", 1) + "s"
+
+
 def _fits(value, example) -> bool:
     """True if a TOML ``value`` has the type of the default ``example``."""
     if example is None:
@@ -119,14 +128,14 @@ def check_types(table: str, data: dict, dataclass_type) -> None:
             continue
         example = f.default if f.default is not MISSING else (
             f.default_factory() if f.default_factory is not MISSING else None)
-        if isinstance(data[f.name], dict) and "|" in str(f.type) and "tuple" in str(f.type):
-            continue  # a field that also takes a table (its own validator reads it)
+        if "|" in str(f.type) and "None" not in str(f.type):
+            continue  # a field of several kinds (a name or a table): its validator says
         if not _fits(data[f.name], example):
             inner = ""
             if isinstance(example, (tuple, list)) and example:
-                inner = " of " + _kind(example[0]).replace("a ", "", 1) + "s"
+                inner = " of " + _plural(example[0])
                 if isinstance(example[0], (tuple, list)) and example[0]:
-                    inner = f" of lists of {_kind(example[0][0]).replace('a ', '', 1)}s"
+                    inner = " of lists of " + _plural(example[0][0])
             raise SpecError(f"{table}.{f.name}", data[f.name], _kind(example) + inner)
 
 

@@ -402,6 +402,13 @@ def _default_range(generators: str) -> tuple[float, float]:
     return (-1.0, 1.0) if generators == "two-way" else (0.0, 1.0)
 
 
+#: The ranges of the integer fields of [swing.refinement] and [swing.ipopt] (as their
+#: own checks, :func:`_check_refinement` and :func:`_check_ipopt`, hold them), so that
+#: a value of the wrong type is told the real range.
+INT_RANGES = {"max_iterations": (0, 100), "min_degree": (1, 20), "max_degree": (1, 20),
+              "max_iter": (1, 10**6)}
+
+
 def _updated(table: str, default, data):
     """``default`` (a Refinement or Ipopt) with the fields of the table ``data``."""
     if isinstance(data, type(default)):
@@ -415,7 +422,7 @@ def _updated(table: str, default, data):
         if isinstance(example, bool) or example is None or name.endswith("options"):
             continue
         if isinstance(example, int):
-            check_int(f"{table}.{name}", value, -(10**9), 10**9)
+            check_int(f"{table}.{name}", value, *INT_RANGES.get(name, (-(10**9), 10**9)))
         elif isinstance(example, float):
             check_real(f"{table}.{name}", value)
     for name in ("options", "warm_options", "refined_options"):
