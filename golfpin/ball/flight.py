@@ -201,6 +201,30 @@ def _as_state(launch) -> np.ndarray:
     return x0
 
 
+def _described(x0: np.ndarray) -> str:
+    """A launch state in a launch monitor's words."""
+    v, w = x0[3:6], x0[6:9]
+    speed = float(np.linalg.norm(v))
+    angle = math.degrees(math.atan2(v[2], math.hypot(v[0], v[1])))
+    return (f"{speed:.4g} m/s at {angle:.4g} deg, spin {np.linalg.norm(w) * 60 / (2 * math.pi):.5g}"
+            " rpm")
+
+
+def _no_landing(sol, z0: float, max_time: float, params: FlightParams) -> str:
+    """Why a flight did not land: where the ball is at the end, its spin ratio and
+    the law's coefficients there (a law's fit outside the spin ratios it was measured
+    at can hold a ball up, as Lyu's C_L = 1.99 S - 3.25 S^2, negative above S = 0.61,
+    does under heavy topspin)."""
+    x = sol.y[:, -1]
+    vr = x[3:6] - np.asarray(params.air.wind, dtype=float)
+    speed = float(np.linalg.norm(vr))
+    S = params.ball.radius * float(np.linalg.norm(x[6:9])) / max(speed, 1e-9)
+    cd, cl = params.law.coefficients(S, speed * params.ball.diameter / params.air.nu)
+    return (f"a launch whose ball lands within {max_time:g} s (after {sol.t[-1]:.3g} s it is "
+            f"{x[2] - z0:.0f} m up at {speed:.0f} m/s, spin ratio {S:.2f}, C_D {float(cd):.2f}, "
+            f"C_L {float(cl):.2f}: beyond what the coefficient law was fitted to)")
+
+
 def simulate(launch, params: FlightParams | None = None, *, rtol: float = 1e-11,
              atol: float = 1e-11, max_time: float = 60.0, samples: int = 201) -> FlightResult:
     """Integrate a flight to landing (numpy, scipy DOP853 with events).
@@ -251,7 +275,7 @@ def simulate(launch, params: FlightParams | None = None, *, rtol: float = 1e-11,
     sol = solve_ivp(rhs, (0.0, max_time), x0, method="DOP853", rtol=rtol, atol=atol,
                     events=(landing, apex), dense_output=True)
     if sol.status != 1 or len(sol.t_events[0]) == 0:
-        raise SpecError("flight.max_time", max_time, "long enough for the ball to land")
+        raise SpecError("launch", _described(x0), _no_landing(sol, z0, max_time, params))
     T = float(sol.t_events[0][0])
     xT = sol.y_events[0][0]
     if len(sol.t_events[1]):

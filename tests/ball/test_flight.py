@@ -226,3 +226,18 @@ def test_rhs_is_smooth_at_zero_spin_and_matches_the_force_law():
     np.testing.assert_allclose(xdot[3:6], [-k * cd0 * v * v, 0.0, k * cl0 * v * v - air.g],
                                rtol=1e-10)
     np.testing.assert_allclose(xdot[6:9], [0, 2e-5 * v / ball.radius * w, 0], rtol=1e-9)
+
+
+def test_a_ball_still_up_at_max_time_is_refused_saying_where_it_is():
+    """The paper's drive flies about 6 s; given 1 s it is refused naming the launch,
+    with the ball's height and speed at 1 s as the full flight has them."""
+    full = simulate(PAPER)
+    with pytest.raises(SpecError, match=r"^launch = '68.6 m/s at 9.42 deg, spin ") as info:
+        simulate(PAPER, max_time=1.0)
+    msg = str(info.value)
+    assert "lands within 1 s (after 1 s it is " in msg
+    height = float(msg.split("it is ")[1].split(" m up")[0])
+    speed = float(msg.split("m up at ")[1].split(" m/s")[0])
+    x1 = np.array([np.interp(1.0, full.t, full.states[:, k]) for k in range(9)])
+    assert height == round(x1[2] - PAPER.state()[2])
+    assert speed == round(float(np.linalg.norm(x1[3:6])))
