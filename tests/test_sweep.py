@@ -220,7 +220,8 @@ def test_a_grid_is_every_combination_in_file_order(tmp_path, capsys):
     ('[sweep]\n"club.head_mass" = 0.2\n', "sweep.club.head_mass"),
     ('[sweep]\n"club.head_mass" = [0.2, 0.2]\n', "sweep.club.head_mass"),
     ('[sweep]\n"golfer.sex" = ["male", "robot"]\n', "golfer.sex"),
-    ('[sweep]\n"swing.refinement.max_iterations" = [0, -1]\n', "swing.refinement"),
+    ('[sweep]\n"swing.refinement.max_iterations" = [0, -1]\n',
+     "swing.refinement.max_iterations"),
     ('[sweep]\n"swing.initial_angles" = [[0, -70, 0, -80]]\n', "swing.initial_angles[3] (wrist)"),
     ('[sweep]\n"swing.mesh_iterations" = [0]\n', "sweep.swing.mesh_iterations"),
     ('[sweep]\n"club.loft" = [9]\n[[sweep.design]]\n"club.loft" = 10\n', "sweep.club.loft"),
@@ -241,6 +242,24 @@ def test_bad_sweep_files_are_refused_naming_the_field(tmp_path, capsys, sweep, f
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and f"{field} = " in err, err
     assert not out.exists()
+
+
+def test_an_out_under_a_file_is_refused_before_the_cluster_starts(tmp_path, capsys,
+                                                                 monkeypatch):
+    import golfpin.sweep.driver as driver
+
+    def no_cluster(*args, **kwargs):
+        raise AssertionError("the cluster was started")
+
+    monkeypatch.setattr(driver, "connect", no_cluster)
+    f = tmp_path / "ok.toml"
+    f.write_text('[sweep]\n"club.head_mass" = [0.19]\n')
+    a_file = tmp_path / "a_file"
+    a_file.write_text("keep")
+    assert main(["sweep", str(f), "--out", str(a_file / "sub")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"--out = '{a_file / 'sub'}'" in err
+    assert f"{a_file} is a file" in err and a_file.read_text() == "keep"
 
 
 def test_an_unreadable_sweep_file_is_refused_naming_it(tmp_path, capsys):

@@ -146,9 +146,11 @@ def _nearest_existing(path: Path) -> Path:
     return p
 
 
-def _check_parents(path: Path, option: str) -> None:
-    """Every existing ancestor of ``path`` is a directory this process may write in."""
+def _check_parents(path: Path, option: str, shown: Path | None = None) -> None:
+    """Every existing ancestor of ``path`` is a directory this process may write in
+    (the message names ``shown``, by default ``path``)."""
     existing = _nearest_existing(path.parent if path.parent != path else path)
+    path = path if shown is None else shown
     if not existing.is_dir():
         raise SpecError(option, str(path), f"a path under directories ({existing} is a file)")
     if not os.access(existing, os.W_OK | os.X_OK):
@@ -176,7 +178,7 @@ def check_result_dir(directory: Path, force: bool, option: str = "--out") -> Non
     d = Path(directory)
     if d.exists() and not d.is_dir():
         raise SpecError(option, str(d), "a directory (it is a file)")
-    _check_parents(d / "result.json", option)
+    _check_parents(d / "result.json", option, shown=d)
     if result_in(d) and not force:
         raise SpecError(option, str(d), "a directory without a result: it holds one "
                         f"({describe_result(d)}); choose another {option} or pass --force "
@@ -198,7 +200,7 @@ def check_output_dir(path: Path, option: str) -> None:
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise SpecError(option, str(p), "a directory (it is a file)")
-    _check_parents(p / "x", option)
+    _check_parents(p / "x", option, shown=p)
 
 
 def describe_result(directory: Path) -> str:

@@ -63,6 +63,9 @@ def run(args: argparse.Namespace) -> int:
         guess = saved_guess(args.guess)
     if args.out.exists() and not args.out.is_dir():
         raise SpecError("--out", str(args.out), "a directory")
+    if not args.dry_run:  # before the cluster starts
+        from golfpin.commands._common import check_output_dir
+        check_output_dir(args.out, "--out")
     start = start_of(guess)
     todo, done = plan(sweep, args.out, args.retry_failed, start) \
         if args.out.is_dir() else (list(sweep.designs), {})
