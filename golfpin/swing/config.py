@@ -406,7 +406,7 @@ def _default_range(generators: str) -> tuple[float, float]:
 #: own checks, :func:`_check_refinement` and :func:`_check_ipopt`, hold them), so that
 #: a value of the wrong type is told the real range.
 INT_RANGES = {"max_iterations": (0, 100), "min_degree": (1, 20), "max_degree": (1, 20),
-              "max_iter": (1, 10**6)}
+              "max_iter": (1, 10**6), "blas_threads": (1, 256)}
 
 
 def _updated(table: str, default, data):
@@ -419,7 +419,11 @@ def _updated(table: str, default, data):
     data = dict(data)
     for name, value in data.items():  # numbers where the defaults are numbers
         example = getattr(default, name)
-        if isinstance(example, bool) or example is None or name.endswith("options"):
+        if isinstance(example, bool):
+            if not isinstance(value, bool):
+                raise SpecError(f"{table}.{name}", value, "true or false")
+            continue
+        if example is None or name.endswith("options"):
             continue
         if isinstance(example, int):
             check_int(f"{table}.{name}", value, *INT_RANGES.get(name, (-(10**9), 10**9)))
@@ -450,6 +454,8 @@ def _check_ipopt(ip: Ipopt) -> None:
         if getattr(ip, name) is not None:
             check_real(f"swing.ipopt.{name}", getattr(ip, name), 0, 1)
     check_real("swing.ipopt.close_change", ip.close_change, 0, 1, lo_open=False)
+    if ip.blas_threads is not None:
+        check_int("swing.ipopt.blas_threads", ip.blas_threads, 1, 256)
     for name in ("options", "warm_options", "refined_options"):
         mu = (getattr(ip, name) or {}).get("mu_strategy", "monotone")
         if mu not in MU_STRATEGIES:
