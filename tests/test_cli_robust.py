@@ -170,6 +170,17 @@ def test_a_save_that_fails_after_the_solve_saves_elsewhere(tmp_path, capsys, mon
     assert saved.arrays["t"].size > 0 and saved.failure.startswith("Maximum_Iter")
 
 
+def test_model_checks_the_swing_table_of_its_config(tmp_path, capsys):
+    """``golfpin model --config`` reads the file optimize reads: a bad [swing] value is
+    refused there too, and no URDF is written."""
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[golfer]\nheight = 1.8\n[swing]\nrestitution = 2.0\n")
+    out = tmp_path / "g.urdf"
+    assert main(["model", "--config", str(cfg), "--out", str(out)]) == 2
+    _one_line_error(capsys, "swing.restitution = 2.0")
+    assert not out.exists()
+
+
 def test_an_existing_result_is_kept_without_force(tmp_path, capsys):
     out = tmp_path / "run"
     _a_result().save(out)
@@ -215,6 +226,10 @@ def test_force_replaces_the_result_and_says_so(tmp_path, capsys):
     (["replay", "{res}", "--zmq-url", "garbage"],
      ["--zmq-url = 'garbage'", "tcp://HOST:PORT"]),
     (["replay", "{res}", "--speed", "nan"], ["replay speed = nan"]),
+    (["replay", "{res}", "--speed", "1e-9", "--html", "{tmp}/x.html"],
+     ["replay speed = 1e-09", "[0.001, 1000]"]),
+    (["replay", "{res}", "--flight-speed", "1e9", "--html", "{tmp}/x.html"],
+     ["replay flight_speed = 1000000000.0", "[0.001, 1000]"]),
 ])
 def test_bad_flags_exit_2_naming_the_flag(tmp_path, capsys, argv, needles):
     res = tmp_path / "res"

@@ -3,8 +3,8 @@
 Values come from the defaults, then a TOML file (``--config``, tables ``[golfer]``
 and ``[club]`` with the fields of :class:`~golfpin.anthropometry.GolferSpec` and
 :class:`~golfpin.club.ClubSpec`), then the command-line flags. Every value is
-checked before anything is written; on bad input the command exits 2 and writes
-no file.
+checked before anything is written (a ``[swing]`` table of the same file too, though
+the URDF does not read it); on bad input the command exits 2 and writes no file.
 """
 
 from __future__ import annotations
@@ -36,6 +36,10 @@ def specs_from_args(args: argparse.Namespace) -> tuple[GolferSpec, ClubSpec]:
         data = load_config(args.config)
         golfer.update(data.get("golfer", {}))
         club.update(data.get("club", {}))
+        if "swing" in data:  # the same file optimize reads: its [swing] is checked too,
+            # though the URDF does not need it
+            from golfpin.swing import SwingConfig
+            SwingConfig.from_dict(data["swing"])
     for flag in ("height", "mass", "sex"):
         if getattr(args, flag) is not None:
             golfer[flag] = getattr(args, flag)

@@ -38,7 +38,7 @@ from meshcat.animation import Animation
 from pinocchio.visualize import MeshcatVisualizer
 
 from golfpin.ball.params import Ball
-from golfpin.errors import SpecError
+from golfpin.errors import SpecError, check_real
 from golfpin.io import atomic_write
 from golfpin.model import GolferModel, load_model
 from golfpin.result import ResultError, SwingResult
@@ -60,9 +60,9 @@ class ReplayOptions:
     Attributes
     ----------
     speed : float
-        Swing playback speed, 1 = real time, 0.1 = ten times slower (> 0).
+        Swing playback speed, 1 = real time, 0.1 = ten times slower, in [1e-3, 1e3].
     flight_speed : float
-        Ball-flight playback speed (> 0).
+        Ball-flight playback speed, in [1e-3, 1e3].
     max_frames : int
         Largest number of swing key frames (the dense grid is subsampled).
     autoplay : bool
@@ -86,10 +86,11 @@ class ReplayOptions:
     fov: float = 50.0
 
     def __post_init__(self):
-        for name in ("speed", "flight_speed", "fov"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise SpecError(f"replay {name}", value, "a finite number > 0")
+        for name in ("speed", "flight_speed"):
+            # 1e-3 plays the downswing in about 7 min, 1e3 in half a millisecond
+            check_real(f"replay {name}", getattr(self, name), 1e-3, 1e3, lo_open=False)
+        if not (math.isfinite(self.fov) and self.fov > 0):
+            raise SpecError("replay fov", self.fov, "a finite number > 0")
         if self.fov >= 170:
             raise SpecError("replay fov", self.fov, "< 170 deg")
         if int(self.max_frames) < 2:
