@@ -197,13 +197,16 @@ class SwingResult:
             raise ResultError(f"cannot read {jpath}: {exc.strerror}") from None
         _check_record(meta, jpath)
         try:
-            if not zipfile.is_zipfile(npath):  # else numpy reads it as a pickle and
-                # suggests loading it unsafely
-                raise ValueError("not a NumPy .npz archive (a zip file)")
+            with open(npath, "rb") as fh:  # an .npz is a zip archive; else numpy reads
+                # the file as a pickle and suggests loading it unsafely
+                if fh.read(4) != b"PK\x03\x04":
+                    raise ValueError("not a NumPy .npz archive (a zip file)")
             with np.load(npath, allow_pickle=False) as npz:
                 arrays = {k: npz[k] for k in npz.files}
-        except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        except (ValueError, zipfile.BadZipFile, EOFError) as exc:
             raise ResultError(f"{npath} is corrupt: {exc}") from None
+        except OSError as exc:
+            raise ResultError(f"cannot read {npath}: {exc.strerror or exc}") from None
         if _arrays_digest(arrays) != meta.get("arrays_sha256"):
             raise ResultError(f"{npath} does not belong to {jpath} (array checksum differs)")
         text = meta["urdf_text"]

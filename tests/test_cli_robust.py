@@ -39,6 +39,18 @@ def _a_result(carry=231.5):
                                "mesh_converged": True})
 
 
+def _binds(address: str) -> bool:
+    """Whether this host lets a socket bind ``address`` (net.ipv4.ip_nonlocal_bind)."""
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind((address, 0))
+        except OSError:
+            return False
+    return True
+
+
 def _snapshot(d: Path) -> dict:
     return {p.name: p.read_bytes() for p in sorted(d.iterdir())}
 
@@ -58,8 +70,12 @@ def _snapshot(d: Path) -> dict:
     # every option a solve passes Ipopt is asked about before the first mesh, with
     # Ipopt's own range or settings (a warm or refined option reaches Ipopt only at
     # the second mesh; a linear solver's library only when it is used)
-    (b"[swing.ipopt]\nprint_level = 99\n", ["swing.ipopt.print_level = 99",
-                                            "0 <= value <= 12"]),
+    (b"[swing.ipopt.options]\nprint_frequency_iter = 0\n",
+     ["swing.ipopt.options.print_frequency_iter = 0", "1 <= value <= +inf"]),
+    (b"[swing.ipopt]\nprint_level = 2.5\n", ["swing.ipopt.print_level = 2.5",
+                                             "an integer in [0, 12]"]),
+    (b"[swing.ipopt.options]\noutput_file = \"/no/such/dir/ipopt.log\"\n",
+     ["swing.ipopt.options.output_file", "a file in an existing directory"]),
     (b"[swing.ipopt]\nwarm_start_push = -1.0\n", ["swing.ipopt.warm_start_push = -1.0",
                                                   "0 < value"]),
     (b"[swing.ipopt]\nlinear_solver = \"ma57\"\n", ["swing.ipopt.linear_solver = 'ma57'",
@@ -143,27 +159,39 @@ def test_an_out_where_no_file_can_be_created_is_refused_before_the_solve(
                     "Read-only file system")
     assert not (tmp_path / "run").exists()
     monkeypatch.undo()
-    assert not any(p.name.startswith(".golfpin-probe-") for p in tmp_path.iterdir())
+    before = sorted(p.name for p in tmp_path.iterdir())
+    common.check_result_dir(tmp_path / "run", force=False)  # the real probe
+    assert sorted(p.name for p in tmp_path.iterdir()) == before  # created and removed
 
 
 def test_a_save_that_fails_after_the_solve_saves_elsewhere(tmp_path, capsys, monkeypatch):
-    """The disk fills during the solve: the result goes to a new temporary directory,
-    which the error names, and nothing of the solve is lost."""
+    """The disk fills during the solve: the journal's second file fails to write under
+    ``--out``, which keeps no result and no staging; the result goes to a new
+    temporary directory, which the error names, with the solve's summary and status,
+    and nothing of the solve is lost."""
+    import golfpin.io as gio
+
     cfg = tmp_path / "c.toml"
     cfg.write_text(COARSE)
     out = tmp_path / "run"
-    save = SwingResult.save
+    write = gio._write
+    written = []
 
-    def full(self, directory):
-        if Path(directory) == out:
-            raise OSError(errno.ENOSPC, "No space left on device")
-        return save(self, directory)
+    def full(path, content):
+        if Path(path).is_relative_to(out):
+            written.append(Path(path).name)
+            if len(written) == 2:
+                raise OSError(errno.ENOSPC, "No space left on device")
+        return write(path, content)
 
-    monkeypatch.setattr(SwingResult, "save", full)
+    monkeypatch.setattr(gio, "_write", full)
     monkeypatch.setattr("tempfile.tempdir", str(tmp_path))
     assert main(["optimize", "--config", str(cfg), "--out", str(out), "--quiet"]) == 1
-    err = capsys.readouterr().err
+    captured = capsys.readouterr()
+    err = captured.err
     assert f"could not save the result in {out} (No space left on device)" in err
+    assert "FAILED: Maximum_Iterations_Exceeded" in err and "carry (m)" in captured.out
+    assert out.is_dir() and list(out.iterdir()) == []  # no pair, no half of one, no staging
     rescue = Path(err.split("saved it in ")[1].split(" instead")[0])
     assert rescue.parent == tmp_path and rescue.name.startswith("golfpin-unsaved-")
     saved = SwingResult.load(rescue)
@@ -178,6 +206,9 @@ def test_model_checks_the_swing_table_of_its_config(tmp_path, capsys):
     out = tmp_path / "g.urdf"
     assert main(["model", "--config", str(cfg), "--out", str(out)]) == 2
     _one_line_error(capsys, "swing.restitution = 2.0")
+    cfg.write_text("[swing.ipopt.warm_options]\nfoo_bar = 1\n")  # Ipopt's verdict too
+    assert main(["model", "--config", str(cfg), "--out", str(out)]) == 2
+    _one_line_error(capsys, "swing.ipopt.warm_options.foo_bar = 1", "No such IPOPT option")
     assert not out.exists()
 
 
@@ -220,9 +251,12 @@ def test_force_replaces_the_result_and_says_so(tmp_path, capsys):
     (["replay", "{res}", "--host", "0.0.0.0", "--html", "{tmp}/x.html"],
      ["--host = '0.0.0.0'", "live viewer"]),
     (["replay", "{res}", "--host", "no such host name!"], ["--host"]),
-    # 192.0.2.1 is TEST-NET-1 (RFC 5737), never an address of this machine
-    (["replay", "{res}", "--host", "192.0.2.1"],
-     ["--host = '192.0.2.1'", "192.0.2.1 is not one of its addresses"]),
+    # 192.0.2.1 is TEST-NET-1 (RFC 5737), never an address of this machine (a host
+    # that lets any address be bound would serve forever: skipped there)
+    pytest.param(["replay", "{res}", "--host", "192.0.2.1"],
+                 ["--host = '192.0.2.1'", "192.0.2.1 is not one of its addresses"],
+                 marks=pytest.mark.skipif(_binds("192.0.2.1"),
+                                          reason="this host binds any address")),
     (["replay", "{res}", "--zmq-url", "garbage"],
      ["--zmq-url = 'garbage'", "tcp://HOST:PORT"]),
     (["replay", "{res}", "--speed", "nan"], ["replay speed = nan"]),

@@ -220,9 +220,15 @@ def _no_landing(sol, z0: float, max_time: float, params: FlightParams) -> str:
     speed = float(np.linalg.norm(vr))
     S = params.ball.radius * float(np.linalg.norm(x[6:9])) / max(speed, 1e-9)
     cd, cl = params.law.coefficients(S, speed * params.ball.diameter / params.air.nu)
-    return (f"a launch whose ball lands within {max_time:g} s (after {sol.t[-1]:.3g} s it is "
-            f"{x[2] - z0:.0f} m up at {speed:.0f} m/s, spin ratio {S:.2f}, C_D {float(cd):.2f}, "
-            f"C_L {float(cl):.2f}: beyond what the coefficient law was fitted to)")
+    where = (f"after {sol.t[-1]:.3g} s it is {x[2] - z0:.0f} m up at {speed:.0f} m/s, spin "
+             f"ratio {S:.2f}, C_D {float(cd):.2f}, C_L {float(cl):.2f}")
+    if sol.status < 0:  # the integrator gave up (a state no longer finite, ...)
+        why = f"the integration stopped: {sol.message}"
+    elif max_time >= 30.0:  # a drive lands in under 10 s
+        why = "its coefficients are beyond what the law was fitted to"
+    else:
+        why = "a longer max_time would let it land"
+    return f"a launch whose ball lands within {max_time:g} s ({where}: {why})"
 
 
 def simulate(launch, params: FlightParams | None = None, *, rtol: float = 1e-11,

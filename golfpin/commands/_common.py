@@ -7,6 +7,7 @@ one line and exits 2) before anything is solved or written.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import sys
@@ -156,14 +157,16 @@ def _check_parents(path: Path, option: str, shown: Path | None = None) -> None:
     if not os.access(existing, os.W_OK | os.X_OK):
         raise SpecError(option, str(path), f"a writable location ({existing} is read-only)")
     # os.access trusts the permission bits; root passes them everywhere, and some
-    # file systems (/sys, /proc, a read-only mount) refuse only the write itself
+    # file systems (/sys, /proc, a read-only mount) refuse only the write itself: so a
+    # hidden file is created there and removed (a file watcher sees it come and go)
     try:
         fd, probe = tempfile.mkstemp(prefix=".golfpin-probe-", dir=existing)
     except OSError as exc:
         raise SpecError(option, str(path), f"a writable location (no file can be created "
                         f"in {existing}: {exc.strerror or exc})") from None
     os.close(fd)
-    os.unlink(probe)
+    with contextlib.suppress(OSError):  # an append-only directory keeps it: harmless
+        os.unlink(probe)
 
 
 def result_in(directory: Path) -> bool:

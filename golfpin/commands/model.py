@@ -38,8 +38,9 @@ def specs_from_args(args: argparse.Namespace) -> tuple[GolferSpec, ClubSpec]:
         club.update(data.get("club", {}))
         if "swing" in data:  # the same file optimize reads: its [swing] is checked too,
             # though the URDF does not need it
+            from golfpin.ocp.ipopt import check_ipopt
             from golfpin.swing import SwingConfig
-            SwingConfig.from_dict(data["swing"])
+            check_ipopt(SwingConfig.from_dict(data["swing"]).ipopt, "swing.ipopt")
     for flag in ("height", "mass", "sex"):
         if getattr(args, flag) is not None:
             golfer[flag] = getattr(args, flag)

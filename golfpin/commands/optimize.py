@@ -109,19 +109,23 @@ def _solve_and_save(args, problem, guard: PostSolveGuard, replaced: str | None,
     result = build_result(problem, solution, timings)
     if guard.received is not None:
         result.solver["interrupted_after_solve"] = True
+    saved_in, code = args.out, 0
     try:
         result.save(args.out)
     except OSError as exc:
-        return _save_elsewhere(result, args.out, exc)
+        saved_in = _save_elsewhere(result, args.out, exc, replaced)
+        code = 1
     print(summary_table(result))
-    print(f"wrote {args.out / 'result.npz'} and {args.out / 'result.json'}")
-    if replaced is not None:
+    if saved_in is None:
+        return 1
+    print(f"wrote {saved_in / 'result.npz'} and {saved_in / 'result.json'}")
+    if replaced is not None and code == 0:
         print(f"golfpin optimize: replaced (--force) the previous result in {args.out} "
               f"({replaced})", file=sys.stderr)
     config = problem.config
     if not solution.success:
         print(f"golfpin optimize: FAILED: {solution.status}: {solution.message} (saved in "
-              f"{args.out}, marked failed)", file=sys.stderr)
+              f"{saved_in}, marked failed)", file=sys.stderr)
         return 1
     if not solution.mesh_converged:
         print(f"golfpin optimize: FAILED: the NLP solved but the mesh did not reach the "
@@ -130,25 +134,29 @@ def _solve_and_save(args, problem, guard: PostSolveGuard, replaced: str | None,
         return 1
     if guard.received is not None:
         print(f"golfpin optimize: interrupted after the solve; the result is saved in "
-              f"{args.out}", file=sys.stderr)
+              f"{saved_in}", file=sys.stderr)
         return 1
-    return 0
+    return code
 
 
-def _save_elsewhere(result, out: Path, exc: OSError) -> int:
+def _save_elsewhere(result, out: Path, exc: OSError, replaced: str | None) -> Path | None:
     """The result could not be written to ``--out`` (checked before the solve, so the
-    disk filled or the directory changed meanwhile): save it in a new temporary
-    directory instead, so that the solve is not lost, and say where. Exit 1."""
+    disk filled or the directory changed meanwhile; the journal leaves ``--out`` as it
+    was: its previous result, if any, or nothing): save it in a new temporary
+    directory instead, so that the solve is not lost, and say where. Returns that
+    directory, or None if it could not be written either."""
     import tempfile
 
     reason = exc.strerror or str(exc)
+    kept = f"; {out} still holds the previous result ({replaced})" if replaced else ""
     try:
         rescue = Path(tempfile.mkdtemp(prefix="golfpin-unsaved-"))
         result.save(rescue)
     except OSError as exc2:
         print(f"golfpin optimize: error: could not save the result in {out} ({reason}) "
-              f"nor in a temporary directory ({exc2.strerror or exc2})", file=sys.stderr)
-        return 1
+              f"nor in a temporary directory ({exc2.strerror or exc2}){kept}",
+              file=sys.stderr)
+        return None
     print(f"golfpin optimize: error: could not save the result in {out} ({reason}); "
-          f"saved it in {rescue} instead", file=sys.stderr)
-    return 1
+          f"saved it in {rescue} instead{kept}", file=sys.stderr)
+    return rescue

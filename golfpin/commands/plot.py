@@ -32,11 +32,7 @@ def run(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    from golfpin.commands._common import (
-        check_output_dir,
-        check_output_file,
-        warn_if_failed,
-    )
+    from golfpin.commands._common import check_output_dir, warn_if_failed
     from golfpin.errors import SpecError
     from golfpin.io import atomic_write
     from golfpin.viz.failed import mark_figure
@@ -52,9 +48,12 @@ def run(args: argparse.Namespace) -> int:
     figures = all_figures(result, gm, skipped=skipped)
     for name, why in skipped.items():
         print(f"golfpin plot: {NAMES[name]} left out: {why}", file=sys.stderr)
-    for name in figures:  # every file, before the first is written
+    for name in figures:  # every file, before the first is written (an existing
+        # figure, read-only or not, is replaced as atomic_write does)
         for fmt in args.format:
-            check_output_file(args.out / f"{NAMES[name]}.{fmt}", "--out")
+            target = args.out / f"{NAMES[name]}.{fmt}"
+            if target.is_dir():
+                raise SpecError("--out", str(target), "a file name (it is a directory)")
     args.out.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, (fig, _data) in figures.items():

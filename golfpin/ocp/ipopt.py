@@ -13,6 +13,7 @@ spin, which shows as system time. :func:`limit_threads` sets its thread count
 from __future__ import annotations
 
 import ctypes
+import threading
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -175,14 +176,28 @@ def _ipopt_says(printed: str) -> str:
     return ""
 
 
+#: Options that decide where Ipopt finds a linear solver's library: a probe of
+#: ``linear_solver`` passes them along (``ma57`` with ``hsllib`` set is a valid choice).
+LIBRARY_OPTIONS = ("hsllib", "pardisolib")
+
+#: Options whose value is a file Ipopt opens when the solver is created: probed with a
+#: stand-in path (a probe must not truncate the user's log), the real one's directory
+#: checked to exist.
+FILE_OPTIONS = ("output_file",)
+
+_PROBE_LOCK = threading.Lock()
+
+
 @cache
-def _refusal(name: str, value, kind: str) -> str | None:
+def _refusal(name: str, value, kind: str, context: tuple = ()) -> str | None:
     """Why Ipopt refuses the option ``name = value`` of Python type ``kind`` (the
     cache's key: ``1``, ``1.0`` and ``True`` hash alike), or None if it takes it: a
-    one-variable problem is created with it (a linear solver is also used once, since
-    a missing library shows only then), Ipopt's printout caught and read (CasADi
-    prints it through Python's ``sys.stdout``, Ipopt's own C code to file descriptor
-    1: both are caught)."""
+    one-variable problem is created with it and the options of ``context`` (pairs;
+    a linear solver is also used once, since a missing library shows only then),
+    Ipopt's printout caught and read (CasADi prints it through Python's
+    ``sys.stdout``, Ipopt's own C code to file descriptor 1: both are caught, and
+    what was pending in either is flushed first, so nothing of the program's own
+    output is lost)."""
     import contextlib
     import io
     import os
@@ -190,12 +205,18 @@ def _refusal(name: str, value, kind: str) -> str | None:
     import tempfile
 
     x = ca.SX.sym("x")
-    opts = {"print_level": 0, name: value} if name != "print_level" else {name: value}
+    opts = {"print_level": 0, **dict(context), name: value}
     libc = ctypes.CDLL(None)
-    sys.stdout.flush()
-    saved = os.dup(1)
-    text = io.StringIO()
-    with tempfile.TemporaryFile(mode="w+") as caught:
+    with _PROBE_LOCK, tempfile.TemporaryDirectory() as tmp, \
+            tempfile.TemporaryFile(mode="w+") as caught:
+        if name in FILE_OPTIONS:
+            opts[name] = os.path.join(tmp, "probe.out")
+        if sys.stdout is not None:
+            sys.stdout.flush()
+        libc.fflush(None)
+        saved = os.dup(1)
+        text = io.StringIO()
+        last = ""
         try:
             os.dup2(caught.fileno(), 1)
             with contextlib.redirect_stdout(text):
@@ -223,28 +244,41 @@ def _refusal(name: str, value, kind: str) -> str | None:
 def check_ipopt(ip: Ipopt, table: str = "ipopt") -> None:
     """Ask Ipopt itself, before any solve, about every option a solve with ``ip``
     passes it: the fields (``tol``, ``acceptable_tol``, ``linear_solver``,
-    ``print_level``, ``warm_mu_init``, ``close_mu_init``, ``warm_start_push``) and the
+    ``print_level``, ``warm_mu_init``, ``close_mu_init``, ``warm_start_push``; a field
+    that the ``options`` table overrides is not passed, so not asked about) and the
     ``options``, ``warm_options`` and ``refined_options`` tables. Ipopt refuses a bad
     name or value only when the solver is created for an NLP (a warm or refined
     option at the second mesh), which would end the run with a failed result after
     the first mesh's work. Each distinct option is probed once a process
-    (milliseconds). Raises :class:`~golfpin.errors.SpecError` naming
+    (milliseconds); a file option (``output_file``) with a stand-in path, its own
+    directory checked to exist. Raises :class:`~golfpin.errors.SpecError` naming
     ``<table>.<field>`` and what Ipopt allows."""
+    import os
+
     from golfpin.errors import SpecError
 
+    overridden = set(ip.options or {})
     probes = [(f"{table}.{f}", f, getattr(ip, f)) for f in
-              ("tol", "acceptable_tol", "print_level", "linear_solver")]
+              ("tol", "acceptable_tol", "print_level", "linear_solver") if f not in overridden]
     probes += [(f"{table}.{f}", "mu_init", getattr(ip, f))
                for f in ("warm_mu_init", "close_mu_init") if getattr(ip, f) is not None]
     probes += [(f"{table}.warm_start_push", o, ip.warm_start_push)
                for o in ("warm_start_bound_push", "warm_start_bound_frac",
                          "warm_start_slack_bound_push", "warm_start_slack_bound_frac",
-                         "warm_start_mult_bound_push")]
+                         "warm_start_mult_bound_push") if o not in overridden]
     for tab in ("options", "warm_options", "refined_options"):
         probes += [(f"{table}.{tab}.{k}", k, v) for k, v in (getattr(ip, tab) or {}).items()]
+    merged = {**(ip.options or {}), **(ip.warm_options or {}), **(ip.refined_options or {})}
+    libraries = tuple(sorted((k, merged[k]) for k in LIBRARY_OPTIONS if k in merged))
     for label, name, value in probes:
+        if name in FILE_OPTIONS and isinstance(value, str):
+            folder = os.path.dirname(os.path.abspath(value))
+            if not os.path.isdir(folder):
+                raise SpecError(label, value, f"a file in an existing directory ({folder} "
+                                "is not one)")
+        context = libraries if name == "linear_solver" else ()
         try:
-            why = _refusal(name, value, type(value).__name__)
+            why = _refusal(name, value, type(value).__name__, context)
         except TypeError:  # an unhashable value (a list): Ipopt takes none
             why = "a number or a string"
         if why is not None:

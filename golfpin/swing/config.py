@@ -406,7 +406,7 @@ def _default_range(generators: str) -> tuple[float, float]:
 #: own checks, :func:`_check_refinement` and :func:`_check_ipopt`, hold them), so that
 #: a value of the wrong type is told the real range.
 INT_RANGES = {"max_iterations": (0, 100), "min_degree": (1, 20), "max_degree": (1, 20),
-              "max_iter": (1, 10**6), "blas_threads": (1, 256)}
+              "max_iter": (1, 10**6), "blas_threads": (1, 256), "print_level": (0, 12)}
 
 
 def _updated(table: str, default, data):

@@ -235,9 +235,10 @@ def test_a_ball_still_up_at_max_time_is_refused_saying_where_it_is():
     with pytest.raises(SpecError, match=r"^launch = '68.6 m/s at 9.42 deg, spin ") as info:
         simulate(PAPER, max_time=1.0)
     msg = str(info.value)
-    assert "lands within 1 s (after 1 s it is " in msg
+    assert "lands within 1 s (after 1 s it is " in msg and "a longer max_time" in msg
     height = float(msg.split("it is ")[1].split(" m up")[0])
     speed = float(msg.split("m up at ")[1].split(" m/s")[0])
     x1 = np.array([np.interp(1.0, full.t, full.states[:, k]) for k in range(9)])
-    assert height == round(x1[2] - PAPER.state()[2])
-    assert speed == round(float(np.linalg.norm(x1[3:6])))
+    # printed to the metre: within half a metre (and the interpolation's 1e-3 m)
+    assert abs(height - (x1[2] - PAPER.state()[2])) <= 0.501
+    assert abs(speed - float(np.linalg.norm(x1[3:6]))) <= 0.501
