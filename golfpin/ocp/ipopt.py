@@ -7,7 +7,11 @@ its last iterate.
 Threads: the OpenBLAS bundled with CasADi (MUMPS's dense kernels) starts one
 thread per core; on the swing's NLPs its blocks are small and the threads mostly
 spin, which shows as system time. :func:`limit_threads` sets its thread count
-(:attr:`Ipopt.blas_threads`, 1 by default, measured in ``scripts/bench_swing.py``).
+(:attr:`Ipopt.blas_threads`, 1 by default, measured in ``scripts/bench_swing.py``) in
+the copy of the library MUMPS runs on (:data:`OPENBLAS_SONAME`; until the fifteenth
+session it reached another copy whenever MUMPS had been loaded first, as in
+``golfpin optimize``, whose solve then spent 13 to 15 s of system time in a spinning
+BLAS thread).
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ import threading
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -28,17 +32,55 @@ __all__ = ["Ipopt", "IterationRecorder", "Progress", "check_ipopt", "limit_threa
            "printer"]
 
 
-@lru_cache(maxsize=1)
-def _openblas():
-    """CasADi's bundled OpenBLAS (ctypes), or None."""
-    for lib in sorted(Path(ca.__file__).parent.glob("libcasadi-tp-openblas*")):
+#: The name MUMPS links CasADi's OpenBLAS by (its soname). The wheel holds the library
+#: three times (``.so``, ``.so.0``, ``.so.0.3``: identical files, distinct to the
+#: dynamic loader), so a ``dlopen`` of another of them maps a second copy, with its
+#: own thread pool, and a thread count set there never reaches MUMPS's.
+OPENBLAS_SONAME = "libcasadi-tp-openblas.so.0"
+
+
+def _mapped_openblas() -> list[str]:
+    """The paths of every copy of CasADi's OpenBLAS this process has mapped."""
+    try:
+        maps = Path("/proc/self/maps").read_text()
+    except OSError:
+        return []
+    out: list[str] = []
+    for line in maps.splitlines():
+        parts = line.split(None, 5)
+        if len(parts) == 6 and Path(parts[5]).name.startswith("libcasadi-tp-openblas") \
+                and parts[5] not in out:
+            out.append(parts[5])
+    return out
+
+
+def _openblas_copies() -> list:
+    """ctypes handles of CasADi's OpenBLAS: every copy already mapped, MUMPS's (the
+    soname's) first; if none is, the soname's file, mapped here so that MUMPS, loaded
+    later, links this copy by its name."""
+    folder = Path(ca.__file__).parent
+    paths = _mapped_openblas()
+    if not paths:
+        files = sorted(folder.glob("libcasadi-tp-openblas*"))
+        paths = [str(f) for f in files if f.name == OPENBLAS_SONAME] or [str(f) for f in files]
+    paths.sort(key=lambda p: Path(p).name != OPENBLAS_SONAME)
+    handles = []
+    for path in paths:
         try:
-            handle = ctypes.CDLL(str(lib))
+            handle = ctypes.CDLL(path)
             handle.openblas_set_num_threads  # noqa: B018 - raises if absent
-            return handle
         except (OSError, AttributeError):
             continue
-    return None
+        handles.append(handle)
+        if len(_mapped_openblas()) <= 1:
+            break  # one copy in the process: it is MUMPS's (or will be)
+    return handles
+
+
+def _openblas():
+    """CasADi's bundled OpenBLAS as MUMPS runs it (ctypes), or None."""
+    copies = _openblas_copies()
+    return copies[0] if copies else None
 
 
 def blas_config() -> str | None:
@@ -54,17 +96,17 @@ def blas_config() -> str | None:
 
 
 def limit_threads(n: int | None) -> bool:
-    """Set the thread count of CasADi's OpenBLAS to ``n`` (None: leave it).
+    """Set the thread count of CasADi's OpenBLAS to ``n`` (None: leave it), in every
+    copy the process has mapped (:data:`OPENBLAS_SONAME`).
 
     Returns True if it was set (False when the library or its symbol is absent).
     """
     if n is None:
         return False
-    lib = _openblas()
-    if lib is None:
-        return False
-    lib.openblas_set_num_threads(int(n))
-    return True
+    copies = _openblas_copies()
+    for lib in copies:  # every mapped copy (MUMPS's among them)
+        lib.openblas_set_num_threads(int(n))
+    return bool(copies)
 
 
 @dataclass(frozen=True)

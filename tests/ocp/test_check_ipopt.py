@@ -79,3 +79,25 @@ def test_the_probe_leaves_output_file_and_the_programs_output_alone(tmp_path):
     lines = out.read_text().splitlines()
     assert lines == ["python before", "C before", "refused", "C after", "python after"], lines
     assert log.read_text() == "an earlier run's log"
+
+
+def test_the_blas_thread_limit_reaches_the_openblas_mumps_runs_on(tmp_path):
+    """CasADi's wheel holds its OpenBLAS three times (identical files the loader keeps
+    apart); MUMPS links ``libcasadi-tp-openblas.so.0``. In a process of its own that
+    loads MUMPS first (an Ipopt solve, as the option probe does) and then limits the
+    threads, every mapped copy, MUMPS's among them, runs one thread."""
+    script = textwrap.dedent("""
+        import ctypes
+        import casadi as ca
+        x = ca.SX.sym("x")
+        ca.nlpsol("p", "ipopt", {"x": x, "f": x * x},
+                  {"ipopt": {"print_level": 0, "sb": "yes"}, "print_time": False})(x0=1.0)
+        from golfpin.ocp.ipopt import OPENBLAS_SONAME, _mapped_openblas, limit_threads
+        assert limit_threads(1)
+        paths = _mapped_openblas()
+        assert any(p.endswith(OPENBLAS_SONAME) for p in paths), paths
+        print(*[ctypes.CDLL(p).openblas_get_num_threads() for p in paths])
+    """)
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         check=True, timeout=60).stdout.split()
+    assert out and set(out) == {"1"}, out
