@@ -12,7 +12,6 @@ import os
 import signal
 import sys
 import tempfile
-import tomllib
 from pathlib import Path
 
 from golfpin.errors import SpecError
@@ -42,23 +41,9 @@ def load_config(path: Path, option: str = "--config") -> dict:
         A missing file, a directory, unreadable or non-UTF-8 bytes, invalid TOML, an
         unknown table or a table that is not a table (``swing = 3``).
     """
-    p = Path(path)
-    if p.is_dir():
-        raise SpecError(option, str(p), "a TOML file (it is a directory)")
-    try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise SpecError(option, str(p), "an existing TOML file") from None
-    except OSError as exc:
-        raise SpecError(option, str(p), f"a readable TOML file ({exc.strerror})") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise SpecError(option, str(p), f"UTF-8 text (byte {exc.start} is not)") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SpecError(option, str(p), f"valid TOML ({exc})") from None
+    from golfpin.anthropometry import load_toml
+
+    data = load_toml(path, option)
     for name, value in data.items():
         if name not in CONFIG_TABLES:
             raise SpecError(f"config table [{name}]", "unknown",
