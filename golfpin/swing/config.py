@@ -402,9 +402,10 @@ def _default_range(generators: str) -> tuple[float, float]:
     return (-1.0, 1.0) if generators == "two-way" else (0.0, 1.0)
 
 
-#: The ranges of the integer fields of [swing.refinement] and [swing.ipopt] (as their
-#: own checks, :func:`_check_refinement` and :func:`_check_ipopt`, hold them), so that
-#: a value of the wrong type is told the real range.
+#: The ranges of the integer fields of [swing.refinement] and [swing.ipopt], read by
+#: their checks (:func:`_check_refinement`, :func:`_check_ipopt`) and by the type check
+#: of a TOML value (:func:`_updated`), so that a value of the wrong type is told the
+#: real range (``print_level`` is Ipopt's own, 0 to 12).
 INT_RANGES = {"max_iterations": (0, 100), "min_degree": (1, 20), "max_degree": (1, 20),
               "max_iter": (1, 10**6), "blas_threads": (1, 256), "print_level": (0, 12)}
 
@@ -442,20 +443,21 @@ def _updated(table: str, default, data):
 
 def _check_refinement(r: Refinement) -> None:
     check_real("swing.refinement.tolerance", r.tolerance, 0, 1)
-    check_int("swing.refinement.max_iterations", r.max_iterations, 0, 100)
-    check_int("swing.refinement.min_degree", r.min_degree, 1, 20)
-    check_int("swing.refinement.max_degree", r.max_degree, r.min_degree, 20)
+    check_int("swing.refinement.max_iterations", r.max_iterations, *INT_RANGES["max_iterations"])
+    check_int("swing.refinement.min_degree", r.min_degree, *INT_RANGES["min_degree"])
+    check_int("swing.refinement.max_degree", r.max_degree, r.min_degree,
+              INT_RANGES["max_degree"][1])
 
 
 def _check_ipopt(ip: Ipopt) -> None:
     check_real("swing.ipopt.tol", ip.tol, 0, 1)
-    check_int("swing.ipopt.max_iter", ip.max_iter, 1, 10**6)
+    check_int("swing.ipopt.max_iter", ip.max_iter, *INT_RANGES["max_iter"])
     for name in ("warm_mu_init", "close_mu_init"):
         if getattr(ip, name) is not None:
             check_real(f"swing.ipopt.{name}", getattr(ip, name), 0, 1)
     check_real("swing.ipopt.close_change", ip.close_change, 0, 1, lo_open=False)
     if ip.blas_threads is not None:
-        check_int("swing.ipopt.blas_threads", ip.blas_threads, 1, 256)
+        check_int("swing.ipopt.blas_threads", ip.blas_threads, *INT_RANGES["blas_threads"])
     for name in ("options", "warm_options", "refined_options"):
         mu = (getattr(ip, name) or {}).get("mu_strategy", "monotone")
         if mu not in MU_STRATEGIES:
