@@ -262,6 +262,22 @@ def test_an_out_under_a_file_is_refused_before_the_cluster_starts(tmp_path, caps
     assert f"{a_file} is a file" in err and a_file.read_text() == "keep"
 
 
+def test_the_designs_check_reports_its_progress_unless_quiet(tmp_path, capsys,
+                                                            monkeypatch):
+    """A long check (a line every CHECK_REPORT_EVERY s; here every design) says how
+    many designs are checked, to the last; --quiet says nothing."""
+    import golfpin.commands.sweep as cmd
+
+    monkeypatch.setattr(cmd, "CHECK_REPORT_EVERY", 0.0)
+    f = tmp_path / "s.toml"
+    f.write_text('[sweep]\n"club.head_mass" = [0.19, 0.2, 0.21]\n')
+    assert main(["sweep", str(f), "--out", str(tmp_path / "o"), "--dry-run"]) == 0
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if "checked" in ln]
+    assert lines == [f"golfpin sweep: checked {k} of 3 designs" for k in (1, 2, 3)]
+    assert main(["sweep", str(f), "--out", str(tmp_path / "o"), "--dry-run", "--quiet"]) == 0
+    assert "checked" not in capsys.readouterr().err
+
+
 def test_an_unreadable_sweep_file_is_refused_naming_it(tmp_path, capsys):
     bad = tmp_path / "bytes.toml"
     bad.write_bytes(b"\xff\xfe[sweep]\n")

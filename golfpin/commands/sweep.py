@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     if args.workers is not None and not 1 <= args.workers <= 4 * cpu_count():
         raise SpecError("--workers", args.workers,
                         f"an integer in [1, {4 * cpu_count()}] (4 per core at most)")
-    sweep = load_sweep(args.sweep)
+    sweep = load_sweep(args.sweep, None if args.quiet else _checking_progress())
     guess = None
     if args.guess is not None:
         from golfpin.sweep.worker import saved_guess
@@ -109,6 +109,30 @@ def run(args: argparse.Namespace) -> int:
         print(f"golfpin sweep: {left} designs not finished (interrupted); the same command "
               "runs them", file=sys.stderr)
     return 0 if result.ok == len(sweep.designs) else 1
+
+
+#: Seconds between the progress lines of the designs' check.
+CHECK_REPORT_EVERY = 2.0
+
+
+def _checking_progress():
+    """A ``progress(done, total)`` for :func:`golfpin.sweep.load_sweep`: a line on
+    stderr every :data:`CHECK_REPORT_EVERY` s while the designs are checked, and one
+    at the end if there was one before (a small sweep prints nothing)."""
+    import time
+
+    last = time.monotonic()
+    said = False
+
+    def report(done: int, total: int) -> None:
+        nonlocal last, said
+        now = time.monotonic()
+        if now - last >= CHECK_REPORT_EVERY or (said and done == total):
+            print(f"golfpin sweep: checked {done} of {total} designs", file=sys.stderr,
+                  flush=True)
+            last, said = now, True
+
+    return report
 
 
 def _log(line: str) -> None:

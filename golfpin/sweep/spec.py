@@ -139,19 +139,23 @@ def format_value(v) -> str:
     return str(v)
 
 
-def load_sweep(path: str | Path) -> Sweep:
+def load_sweep(path: str | Path, progress=None) -> Sweep:
     """Read and validate a sweep TOML file (see the module docstring).
+
+    ``progress``, optional, is called as ``progress(done, total)`` after each design is
+    checked (about 20 ms a design: a grid of a thousand takes some seconds).
 
     Raises
     ------
     SpecError
         Naming the first field or value at fault; nothing has been written.
     """
-    return sweep_from_dict(load_toml(path, "sweep file"))
+    return sweep_from_dict(load_toml(path, "sweep file"), progress)
 
 
-def sweep_from_dict(data: dict) -> Sweep:
-    """Validate and expand a sweep given as the parsed TOML ``data``."""
+def sweep_from_dict(data: dict, progress=None) -> Sweep:
+    """Validate and expand a sweep given as the parsed TOML ``data`` (``progress`` as
+    for :func:`load_sweep`)."""
     unknown = sorted(set(data) - {"golfer", "club", "swing", "sweep"})
     if unknown:
         raise SpecError(f"table [{unknown[0]}]", "unknown", "[golfer], [club], [swing], [sweep]")
@@ -183,6 +187,8 @@ def sweep_from_dict(data: dict) -> Sweep:
                             f"different from design {seen[d.key]} (the same problem twice)")
         seen[d.key] = i
         designs.append(d)
+        if progress is not None:
+            progress(i + 1, len(rows))
     return Sweep(base=base, fields=tuple(names), designs=tuple(designs), kind=kind)
 
 
