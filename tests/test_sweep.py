@@ -414,6 +414,7 @@ def test_a_bad_guess_directory_is_refused_writing_nothing(tmp_path, capsys):
                  "--guess", str(tmp_path / "none")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "result.json" in err, err
+    assert f"--guess = '{tmp_path / 'none'}'" in err and "a saved result" in err
     assert not out.exists()
 
 

@@ -318,6 +318,7 @@ def test_cli_optimize_bad_guess_exits_2_and_writes_nothing(tmp_path, capsys):
     assert main(["optimize", "--guess", str(tmp_path / "nothing"), "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "result.json" in err, err
+    assert f"--guess = '{tmp_path / 'nothing'}'" in err and "a saved result" in err
     assert not out.exists()
     assert main(["optimize", "--activation", "eq1", "--guess", str(tmp_path),
                  "--out", str(out)]) == 2

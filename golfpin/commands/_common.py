@@ -191,6 +191,17 @@ def check_output_dir(path: Path, option: str) -> None:
     _check_parents(p / "x", option, shown=p)
 
 
+def load_guess(directory: Path, option: str = "--guess"):
+    """The saved result ``--guess`` names, or SpecError naming the option and why
+    (missing, corrupt, edited: :meth:`golfpin.result.SwingResult.load`'s reason)."""
+    from golfpin.result import ResultError, SwingResult
+
+    try:
+        return SwingResult.load(directory)
+    except ResultError as exc:
+        raise SpecError(option, str(directory), f"a saved result ({exc})") from None
+
+
 def describe_result(directory: Path) -> str:
     """One line about the result in ``directory`` (status and carry), never raising."""
     from golfpin.result import ResultError, SwingResult

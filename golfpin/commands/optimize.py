@@ -27,6 +27,7 @@ from golfpin.commands._common import (
     check_result_dir,
     describe_result,
     load_config,
+    load_guess,
     result_in,
 )
 
@@ -79,12 +80,11 @@ def run(args: argparse.Namespace) -> int:
     problem = SwingProblem(gm, config)
     guess = None
     if args.guess is not None:
-        from golfpin.result import SwingResult
         from golfpin.swing import result_guess
         if config.activation == "eq1":
             raise SpecError("--guess", str(args.guess), "used with collocation only (Eq. 1 "
                             "screens its own starts)")
-        guess = result_guess(problem, SwingResult.load(args.guess))
+        guess = result_guess(problem, load_guess(args.guess))
     for notice in problem.notices():
         print(f"golfpin optimize: warning: {notice}", file=sys.stderr, flush=True)
     if not args.quiet:

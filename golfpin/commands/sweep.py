@@ -59,8 +59,9 @@ def run(args: argparse.Namespace) -> int:
     sweep = load_sweep(args.sweep, None if args.quiet else _checking_progress())
     guess = None
     if args.guess is not None:
+        from golfpin.commands._common import load_guess
         from golfpin.sweep.worker import saved_guess
-        guess = saved_guess(args.guess)
+        guess = saved_guess(args.guess, load_guess(args.guess))
     if args.out.exists() and not args.out.is_dir():
         raise SpecError("--out", str(args.out), "a directory")
     if not args.dry_run:  # before the cluster starts

@@ -74,13 +74,13 @@ class DesignTask:
     guess: dict | None = None
 
 
-def saved_guess(directory: str | Path) -> dict:
+def saved_guess(directory: str | Path, saved=None) -> dict:
     """A :class:`DesignTask`'s ``guess`` from the result saved in ``directory``
     (:meth:`golfpin.result.SwingResult.load`, which raises ``ResultError`` for a
-    missing or corrupt one)."""
+    missing or corrupt one), or from ``saved``, that result already loaded."""
     from golfpin.result import SwingResult
 
-    saved = SwingResult.load(directory)
+    saved = SwingResult.load(directory) if saved is None else saved
     return {"arrays": saved.arrays, "joint_names": list(saved.joint_names),
             "source": str(directory)}
 
