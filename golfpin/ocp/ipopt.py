@@ -47,6 +47,8 @@ def _mapped_openblas() -> list[str]:
         return []
     out: list[str] = []
     for line in maps.splitlines():
+        if "libcasadi-tp-openblas" not in line:  # most of ~700 lines: skip them cheaply
+            continue
         parts = line.split(None, 5)
         if len(parts) == 6 and Path(parts[5]).name.startswith("libcasadi-tp-openblas") \
                 and parts[5] not in out:

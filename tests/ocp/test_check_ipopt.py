@@ -4,6 +4,8 @@ program's output or the user's files."""
 from __future__ import annotations
 
 import dataclasses
+import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -81,23 +83,47 @@ def test_the_probe_leaves_output_file_and_the_programs_output_alone(tmp_path):
     assert log.read_text() == "an earlier run's log"
 
 
-def test_the_blas_thread_limit_reaches_the_openblas_mumps_runs_on(tmp_path):
+@pytest.mark.skipif((os.cpu_count() or 1) < 2,
+                    reason="one core: OpenBLAS starts one thread, nothing to limit")
+@pytest.mark.parametrize("mumps_first", [True, False], ids=["mumps first", "limit first"])
+def test_the_blas_thread_limit_reaches_the_openblas_mumps_runs_on(mumps_first):
     """CasADi's wheel holds its OpenBLAS three times (identical files the loader keeps
-    apart); MUMPS links ``libcasadi-tp-openblas.so.0``. In a process of its own that
-    loads MUMPS first (an Ipopt solve, as the option probe does) and then limits the
-    threads, every mapped copy, MUMPS's among them, runs one thread."""
-    script = textwrap.dedent("""
+    apart); MUMPS links ``libcasadi-tp-openblas.so.0``. In a process of its own (the
+    thread variables removed from its environment, so OpenBLAS starts a thread per
+    core), loading MUMPS (an Ipopt solve, as the option probe does) before or after the
+    limit: one copy is mapped, MUMPS's, and it runs one thread."""
+    script = textwrap.dedent(f"""
         import ctypes
+        import json
         import casadi as ca
-        x = ca.SX.sym("x")
-        ca.nlpsol("p", "ipopt", {"x": x, "f": x * x},
-                  {"ipopt": {"print_level": 0, "sb": "yes"}, "print_time": False})(x0=1.0)
         from golfpin.ocp.ipopt import OPENBLAS_SONAME, _mapped_openblas, limit_threads
-        assert limit_threads(1)
+
+        def mumps():
+            x = ca.SX.sym("x")
+            ca.nlpsol("p", "ipopt", {{"x": x, "f": x * x}},
+                      {{"ipopt": {{"print_level": 0, "sb": "yes"}},
+                        "print_time": False}})(x0=1.0)
+
+        before = None
+        if {mumps_first!r}:
+            mumps()
+            before = [ctypes.CDLL(p).openblas_get_num_threads() for p in _mapped_openblas()]
+            assert limit_threads(1)
+        else:
+            assert limit_threads(1)
+            mumps()
         paths = _mapped_openblas()
-        assert any(p.endswith(OPENBLAS_SONAME) for p in paths), paths
-        print(*[ctypes.CDLL(p).openblas_get_num_threads() for p in paths])
+        after = [ctypes.CDLL(p).openblas_get_num_threads() for p in paths]
+        print("RESULT " + json.dumps({{"paths": paths, "before": before, "after": after,
+                                      "soname": OPENBLAS_SONAME}}))
     """)
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "GOTO_NUM_THREADS")}
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                         check=True, timeout=60).stdout.split()
-    assert out and set(out) == {"1"}, out
+                         check=True, timeout=60, env=env).stdout
+    line = next(ln for ln in out.splitlines() if ln.startswith("RESULT "))
+    got = json.loads(line[len("RESULT "):])
+    assert len(got["paths"]) == 1 and got["paths"][0].endswith(got["soname"]), got
+    assert got["after"] == [1], got  # MUMPS's copy runs one thread
+    if mumps_first:  # it started with more (one a core): the limit brought it to one
+        assert len(got["before"]) == 1 and got["before"][0] > 1, got
