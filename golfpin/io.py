@@ -114,6 +114,12 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
+class CommittedError(OSError):
+    """The files of a group commit are committed (the journal is complete and durable)
+    but moving them into place failed: they are there once :func:`recover` runs (every
+    read of a result runs it), so the write is not lost."""
+
+
 def _roll_forward(directory: Path) -> None:
     journal = directory / COMMIT
     for item in sorted(journal.iterdir()):
@@ -174,5 +180,9 @@ def commit_files(directory: str | Path, files: dict[str, bytes | str | Writer]) 
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
-    _roll_forward(d)
+    try:
+        _roll_forward(d)
+    except OSError as exc:
+        raise CommittedError(exc.errno, f"committed; moving the files into place failed "
+                             f"({exc.strerror or exc}), the next read completes it") from exc
     return d

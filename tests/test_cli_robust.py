@@ -212,6 +212,37 @@ def test_model_checks_the_swing_table_of_its_config(tmp_path, capsys):
     assert not out.exists()
 
 
+def test_a_commit_whose_files_are_not_yet_in_place_is_a_save(tmp_path, capsys,
+                                                             monkeypatch):
+    """The journal is committed, then moving its files into place fails: the result is
+    durable (the next read completes it), so optimize says so and keeps --out, with no
+    rescue copy; loading it then finds the result."""
+    import golfpin.io as gio
+
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(COARSE)
+    out = tmp_path / "run"
+    roll, calls = gio._roll_forward, []
+
+    def first_fails(directory):
+        calls.append(directory)
+        if len(calls) == 1:
+            raise OSError(errno.EIO, "Input/output error")
+        return roll(directory)
+
+    monkeypatch.setattr(gio, "_roll_forward", first_fails)
+    monkeypatch.setattr("tempfile.tempdir", str(tmp_path))
+    assert main(["optimize", "--config", str(cfg), "--out", str(out), "--quiet"]) == 1
+    captured = capsys.readouterr()
+    assert f"the result is saved in {out}, but committed; moving the files into place " \
+           "failed (Input/output error)" in captured.err
+    assert "FAILED: Maximum_Iterations_Exceeded" in captured.err  # the solve's own status
+    assert f"wrote {out / 'result.npz'}" in captured.out
+    assert not any(p.name.startswith("golfpin-unsaved-") for p in tmp_path.iterdir())
+    saved = SwingResult.load(out)  # the read rolls the journal forward
+    assert saved.failure.startswith("Maximum_Iter") and (out / "result.npz").is_file()
+
+
 def test_an_existing_result_is_kept_without_force(tmp_path, capsys):
     out = tmp_path / "run"
     _a_result().save(out)

@@ -109,9 +109,14 @@ def _solve_and_save(args, problem, guard: PostSolveGuard, replaced: str | None,
     result = build_result(problem, solution, timings)
     if guard.received is not None:
         result.solver["interrupted_after_solve"] = True
+    from golfpin.io import CommittedError
+
     saved_in, code = args.out, 0
     try:
         result.save(args.out)
+    except CommittedError as exc:  # durable: the next read puts it in place
+        print(f"golfpin optimize: warning: the result is saved in {args.out}, but "
+              f"{exc.strerror}", file=sys.stderr)
     except OSError as exc:
         saved_in = _save_elsewhere(result, args.out, exc, replaced)
         code = 1
