@@ -58,24 +58,22 @@ def _mapped_openblas() -> list[str]:
 
 def _openblas_copies() -> list:
     """ctypes handles of CasADi's OpenBLAS: every copy already mapped, MUMPS's (the
-    soname's) first; if none is, the soname's file, mapped here so that MUMPS, loaded
-    later, links this copy by its name."""
-    folder = Path(ca.__file__).parent
+    soname's) first; if none is, the soname's file alone, mapped here so that MUMPS,
+    loaded later, links this copy by its name."""
     paths = _mapped_openblas()
-    if not paths:
-        files = sorted(folder.glob("libcasadi-tp-openblas*"))
-        paths = [str(f) for f in files if f.name == OPENBLAS_SONAME] or [str(f) for f in files]
+    if not paths:  # nothing mapped yet: map one file, the soname's
+        files = sorted(Path(ca.__file__).parent.glob("libcasadi-tp-openblas*"))
+        first = [f for f in files if f.name == OPENBLAS_SONAME] or files
+        paths = [str(first[0])] if first else []
     paths.sort(key=lambda p: Path(p).name != OPENBLAS_SONAME)
     handles = []
-    for path in paths:
+    for path in paths:  # a mapped path opens the copy already there, nothing more
         try:
             handle = ctypes.CDLL(path)
             handle.openblas_set_num_threads  # noqa: B018 - raises if absent
         except (OSError, AttributeError):
             continue
         handles.append(handle)
-        if len(_mapped_openblas()) <= 1:
-            break  # one copy in the process: it is MUMPS's (or will be)
     return handles
 
 
