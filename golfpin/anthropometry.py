@@ -228,6 +228,8 @@ def _range_of_motion(value) -> str | tuple:
             raise SpecError(field, value, " or ".join(repr(k) for k in RANGES_OF_MOTION)
                             + " or a table {joint = [lower, upper]}")
         return value
+    if isinstance(value, tuple) and all(isinstance(r, tuple) and len(r) == 3 for r in value):
+        value = {j: (lo, hi) for j, lo, hi in value}  # this function's own form, taken back
     try:
         items = dict(value).items()
     except (TypeError, ValueError):
@@ -333,15 +335,25 @@ class GolferSpec:
         if self.hip_height is not None:
             object.__setattr__(self, "hip_height", check_real(
                 "golfer.hip_height", self.hip_height, 0.3, 1.5, lo_open=False, unit="m"))
+        plane = self.start_posture()["shoulder_plane"]
+        # every start table holds the joint at rest (to_dict writes it so), so a one-dof
+        # golfer's start may name it only at its rest, where it does nothing
+        if self.shoulder != "two-dof" and plane != (0.0, 0.0):
+            raise SpecError("golfer.start.shoulder_plane",
+                            {"angle": plane[0], "rate": plane[1]}, "left out: the joint "
+                            "exists only with golfer.shoulder = 'two-dof'")
         limits = {**self.joint_limits(), "shoulder_plane": SHOULDER_PLANE["range"]}
         for joint, (angle, _) in self.start_posture().items():
             lo, hi = limits[joint]
             if not lo - 1e-9 <= angle <= hi + 1e-9:
                 named = f"'{self.start}'" if isinstance(self.start, str) else "a table"
+                source = ("the two-dof shoulder's" if joint == "shoulder_plane"
+                          else "golfer.range_of_motion's")
+                hint = ("; the paper's start needs range_of_motion = 'paper'"
+                        if self.start == "paper" else "")
                 raise SpecError(f"golfer.start.{joint}", angle,
-                                f"within golfer.range_of_motion's [{lo:g}, {hi:g}] deg (the "
-                                f"start is {named}; the paper's start needs "
-                                "range_of_motion = 'paper')")
+                                f"within {source} [{lo:g}, {hi:g}] deg (the start is "
+                                f"{named}{hint})")
 
     def segment(self, name: str) -> Segment:
         """The de Leva segment ``name`` scaled to this golfer."""

@@ -5,10 +5,11 @@ two functions: ``configure(parser)`` adds its arguments to an ``argparse`` parse
 ``run(args) -> int`` does the work and returns the exit status. Modules are imported
 only when their command runs, so ``golfpin flight`` does not pay for Pinocchio.
 
-Exit status: 0 success, 1 a solve or run that failed, 2 bad input (the message names
-the field and its allowed range, and no file is written), 130 interrupted (Ctrl-C)
-before anything was written. Every error is one line on stderr, never a traceback
-(set ``GOLFPIN_TRACEBACK=1`` to see one for an unexpected error).
+Exit status: 0 success, 1 a solve or run that failed (or was interrupted once part
+of its work was saved: the message names the signal and what is kept), 2 bad input
+(the message names the field and its allowed range, and no file is written), 130
+interrupted (Ctrl-C) before anything was written. Every error is one line on stderr,
+never a traceback (set ``GOLFPIN_TRACEBACK=1`` to see one for an unexpected error).
 """
 
 from __future__ import annotations
@@ -17,10 +18,13 @@ import argparse
 import importlib
 import os
 import select
+import signal
 import sys
+import threading
 
 from golfpin import __version__
-from golfpin.errors import GolfpinError
+
+# golfpin.errors (NumPy) is imported in _main, once the signal handlers are in place
 
 #: command name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -118,31 +122,59 @@ def main(argv: list[str] | None = None, *, _entry: bool = False) -> int:
     SIGINT and SIGTERM are a :class:`~golfpin.ocp.interrupt.StopRequest` for the whole
     command: before a solve starts they stop it at once (exit 130); once a solve has
     started they are recorded and the command saves what it has. ``_entry`` (the
-    console script) leaves them recording after a solve until the process ends, so a
-    late Ctrl-C cannot kill it after its result is saved.
+    console script) ignores them once the command has returned, so a late Ctrl-C
+    cannot kill the process after its output is written.
     """
-    from golfpin.ocp.interrupt import StopRequest
-
-    stop = StopRequest()
-    stop.__enter__()
+    stop = None
     try:
+        try:  # a Ctrl-C from here on is one line, not a traceback
+            from golfpin.ocp.interrupt import StopRequest
+
+            stop = StopRequest().__enter__()
+        except KeyboardInterrupt:
+            print(_interrupted_at_start(argv, "Ctrl-C"), file=sys.stderr)
+            return 130
         return _main(argv, stop)
     finally:
-        if _entry and stop.armed:
-            stop.keep_recording()
-        else:
+        if _entry:
+            _ignore_stop_signals(stop)
+        elif stop is not None:
             stop.__exit__(None, None, None)
+
+
+def _ignore_stop_signals(stop) -> None:
+    """SIGINT and SIGTERM ignored for the rest of the process (the console script's
+    end: see :meth:`~golfpin.ocp.interrupt.StopRequest.ignore_from_now`)."""
+    if stop is not None:
+        stop.ignore_from_now()
+    elif threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
+
+
+def _command_of(argv: list[str] | None) -> str | None:
+    """The sub-command named in ``argv`` (default ``sys.argv[1:]``), before parsing."""
+    words = sys.argv[1:] if argv is None else argv
+    return next((w for w in words if not str(w).startswith("-")), None)
+
+
+def _interrupted_at_start(argv: list[str] | None, what: str) -> str:
+    """The line for a stop while the command line starts (imports, parsing)."""
+    command = _command_of(argv)
+    prefix = f"golfpin {command}" if command in COMMANDS else "golfpin"
+    return f"{prefix}: interrupted ({what}) before the command started; nothing was written"
 
 
 def _main(argv, stop) -> int:
     try:
+        from golfpin.errors import GolfpinError
+
         parser = build_parser()
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version, or a bad flag (one line printed)
         return int(exc.code or 0) if not isinstance(exc.code, str) else 2
     except KeyboardInterrupt:
-        print(f"golfpin: interrupted ({stop.what}) at start-up; nothing was written",
-              file=sys.stderr)
+        print(_interrupted_at_start(argv, stop.what), file=sys.stderr)
         return 130
     if not getattr(args, "_run", None):
         parser.print_help()
@@ -155,8 +187,8 @@ def _main(argv, stop) -> int:
     except GolfpinError as exc:
         print(f"{prefix}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        return _interrupted(prefix, args.command, stop)
+    except KeyboardInterrupt as exc:
+        return _interrupted(prefix, args.command, stop, exc)
     except BrokenPipeError as exc:  # the reader went away (``golfpin compare A B | head``)
         if not _stdout_gone():
             print(f"{prefix}: error: {exc}", file=sys.stderr)
@@ -180,12 +212,19 @@ def _main(argv, stop) -> int:
         return 1
 
 
-def _interrupted(prefix: str, command: str, stop) -> int:
+def _interrupted(prefix: str, command: str, stop, exc: BaseException | None = None) -> int:
     """Exit 130 after a stop before any solve began (optimize turns one during or
-    after its solve into a saved result)."""
+    after its solve into a saved result); exit 1 for an
+    :class:`~golfpin.ocp.interrupt.Interrupted` stop, which names what it kept."""
+    from golfpin.ocp.interrupt import Interrupted, signal_name
+
     compiled = sys.modules.get("golfpin.ocp.compiled")
     if compiled is not None:
         compiled.skip_builds_at_exit()  # the user asked the program to stop
+    if isinstance(exc, Interrupted):
+        what = signal_name(exc.signum) if exc.signum is not None else stop.what
+        print(f"{prefix}: interrupted ({what}); {exc.kept}", file=sys.stderr)
+        return 1
     what = ("before the solve; nothing was written" if command in ("optimize", "fit")
             else "no file is left half-written")
     print(f"{prefix}: interrupted ({stop.what}) {what}", file=sys.stderr)
@@ -193,7 +232,8 @@ def _interrupted(prefix: str, command: str, stop) -> int:
 
 
 def entry() -> None:
-    """The ``golfpin`` console script."""
+    """The ``golfpin`` console script: :func:`main`, with SIGINT and SIGTERM ignored
+    once it has returned (through the interpreter's exit)."""
     sys.exit(main(_entry=True))
 
 

@@ -4,9 +4,10 @@ parameters of the swing problem.
 A design field (``club.head_mass``, ``club.loft``, ``golfer.height``, ...) reaches
 the dynamics through the URDF builder (:func:`golfpin.urdf.build_urdf`): de Leva
 scaling, the shaft's segments and springs, the head's placement. That builder is
-numpy, so golfpin differentiates it by central differences (each build takes about
-13 ms) and hands the swing problem the model's numbers as expressions that are exact
-to first order around the design ``p0``:
+numpy, so golfpin differentiates it by central differences (one-sided at an end of
+a field's allowed range; each build takes about 13 ms) and hands the swing problem
+the model's numbers as expressions that are exact to first order around the design
+``p0``:
 
     theta(p) = theta(p0) + dtheta/dp (p - p0),
 
@@ -51,7 +52,7 @@ STEPS = {
     "golfer.shoulder_offset": (0.01, "1 cm"),
 }
 
-#: The relative step of the central differences of the URDF builder (of a field's
+#: The relative step of the finite differences of the URDF builder (of a field's
 #: typical step): small enough for the truncation error (about step^2), large enough
 #: that the URDF's 12 printed digits leave about 1e-8 of relative error.
 FD_FRACTION = 1e-3
@@ -113,8 +114,12 @@ def with_values(golfer: GolferSpec, club: ClubSpec, values: dict) -> tuple[Golfe
 
 
 def typical_step(name: str, p: float) -> float:
+    """The typical step of field ``name`` at value ``p``: its own, or 10 % of the value
+    (of the default value at 0, an undamped shaft say, where 10 % of it is no step)."""
     f = FIELDS[name]
-    return f.step if f.step is not None else 0.1 * abs(p)
+    if f.step is not None:
+        return f.step
+    return 0.1 * abs(p if p != 0 else value(GolferSpec(), ClubSpec(), name))
 
 
 # ------------------------------------------------------------------- model numbers
@@ -228,11 +233,48 @@ class NumberExpressions:
         return default if e is None else e
 
 
+def _inside(f: DesignField, x: float) -> bool:
+    """Whether ``x`` lies in the field's allowed range (its lower end open or closed,
+    its upper end closed, as the specs check it)."""
+    return (x > f.lower if f.lower_open else x >= f.lower) and x <= f.upper
+
+
+#: Finite-difference stencils, ``(offsets in steps, weights)``: the central ones and
+#: the one-sided ones of the same (second) order of accuracy, used forward or backward
+#: where a central offset would leave the field's allowed range (a design on its end).
+FIRST_STENCILS = {"central": ((-1, 1), (-0.5, 0.5)), "one-sided": ((0, 1, 2), (-1.5, 2.0, -0.5))}
+SECOND_STENCILS = {"central": ((-1, 0, 1), (1.0, -2.0, 1.0)),
+                   "one-sided": ((0, 1, 2, 3), (2.0, -5.0, 4.0, -1.0))}
+
+
+def _difference(f: DesignField, p0: float, h: float, stencils: dict, order: int,
+                numbers_at, base: dict) -> dict:
+    """``key -> d^order number / d field^order`` at ``p0`` by steps ``h``: central, or
+    one-sided toward the inside of the field's range where ``p0 +- h`` leaves it."""
+    offsets, weights = stencils["central"]
+    sign = 1.0
+    if not all(_inside(f, p0 + o * h) for o in offsets):
+        offsets, weights = stencils["one-sided"]
+        sign = 1.0 if all(_inside(f, p0 + o * h) for o in offsets) else -1.0
+        if not all(_inside(f, p0 + sign * o * h) for o in offsets):
+            raise SpecError(f.name, float(p0), f"a value {max(offsets) * h:g} {f.unit} or "
+                            "more inside the field's range to one side (its differences "
+                            "step that far)")
+    out = {key: np.zeros(v.shape) for key, v in base.items()}
+    for o, w in zip(offsets, weights, strict=True):
+        at = base if o == 0 else numbers_at(f.name, p0 + sign * o * h)
+        for key in base:
+            out[key] += w * at[key]
+    scale = sign ** order / h ** order  # a backward stencil flips odd derivatives
+    return {key: d * scale for key, d in out.items()}
+
+
 def build_design(golfer: GolferSpec, club: ClubSpec, names, *, lower=None, upper=None,
                  gm=None, second_order: bool = False) -> Design:
-    """The :class:`Design` of ``names`` at the specs' values, its derivatives by central
-    differences of the URDF builder (:data:`FD_FRACTION` of each typical step) and,
-    with ``second_order``, each field's second derivatives (steps of
+    """The :class:`Design` of ``names`` at the specs' values, its derivatives by finite
+    differences of the URDF builder (:data:`FD_FRACTION` of each typical step; central,
+    or one-sided of the same order where the design is on an end of a field's range)
+    and, with ``second_order``, each field's second derivatives (steps of
     :data:`FD_CURVATURE` of the typical step, where the URDF's rounding leaves them
     about 1e-6 of relative error).
 
@@ -252,6 +294,7 @@ def build_design(golfer: GolferSpec, club: ClubSpec, names, *, lower=None, upper
     base, structure = model_numbers(gm), _structure(gm)
 
     def numbers_at(n, x):
+        x = float(x)  # a plain float in the specs and in any message
         g, c = with_values(golfer, club, {n: x})
         other = load_model(text=build_urdf(g, c))
         if _structure(other) != structure:
@@ -263,15 +306,15 @@ def build_design(golfer: GolferSpec, club: ClubSpec, names, *, lower=None, upper
     curv = {key: np.zeros((*v.shape, len(names))) for key, v in base.items()}
     for k, n in enumerate(names):
         step = typical_step(n, p0[k])
-        h = FD_FRACTION * step
-        up, down = numbers_at(n, p0[k] + h), numbers_at(n, p0[k] - h)
+        d = _difference(FIELDS[n], p0[k], FD_FRACTION * step, FIRST_STENCILS, 1, numbers_at,
+                        base)
         for key in base:
-            cols[key][..., k] = (up[key] - down[key]) / (2.0 * h)
+            cols[key][..., k] = d[key]
         if second_order:
-            h2 = FD_CURVATURE * step
-            up, down = numbers_at(n, p0[k] + h2), numbers_at(n, p0[k] - h2)
+            d2 = _difference(FIELDS[n], p0[k], FD_CURVATURE * step, SECOND_STENCILS, 2,
+                             numbers_at, base)
             for key in base:
-                curv[key][..., k] = (up[key] - 2.0 * base[key] + down[key]) / h2**2
+                curv[key][..., k] = d2[key]
     scale = {key: max(1.0, float(np.max(np.abs(v)))) for key, v in base.items()}
     moved = {key: d for key, d in cols.items() if np.max(np.abs(d), initial=0.0) > 1e-9 *
              scale[key]}

@@ -32,23 +32,24 @@ MAX_ROUNDS = 12
 
 def parse_free(items, golfer, club) -> dict[str, tuple[float, float]]:
     """``--free NAME[=LO:HI]`` arguments as ``{name: (lo, hi)}``: the bounds given, or
-    the field's allowed range (the rules of golf's 48 in for the club's length).
+    without ``=`` the field's allowed range (the rules of golf's 48 in for the club's
+    length; an open lower end moved just inside it).
 
     Raises
     ------
     SpecError
         An unknown or non-numeric field, a field given twice, bounds that are not
-        numbers, reversed or outside the field's allowed range, or a start value
-        (the spec's) outside the bounds.
+        numbers (or empty after ``=``), reversed or outside the field's allowed range,
+        or a start value (the spec's) outside the bounds.
     """
     out: dict[str, tuple[float, float]] = {}
     for item in items:
-        name, _, rng = str(item).partition("=")
+        name, eq, rng = str(item).partition("=")
         name = name.strip()
         f = field(name, "--free")
         if name in out:
             raise SpecError(f"--free {name}", item, "each field once")
-        if rng:
+        if eq:  # NAME= with nothing after it (an unset $RANGE) is bad bounds, not none
             parts = rng.split(":")
             try:
                 lo, hi = (float(x) for x in parts) if len(parts) == 2 else (math.nan, math.nan)
@@ -59,14 +60,14 @@ def parse_free(items, golfer, club) -> dict[str, tuple[float, float]]:
                                 f"LO:HI, two numbers ({f.unit or 'no unit'})")
         else:
             lo, hi = f.lower, f.upper
+            if f.lower_open:  # the open end is not an allowed value: start just inside it
+                lo = f.lower + 1e-9 * max(1.0, abs(f.upper))
         if not lo < hi:
             raise SpecError(f"--free {name}", rng or f"{lo}:{hi}", "LO:HI with LO < HI")
         if lo < f.lower or hi > f.upper or (f.lower_open and lo <= f.lower):
             raise SpecError(f"--free {name}", rng, f"bounds within the field's allowed range "
                             f"{'(' if f.lower_open else '['}{f.lower:g}, {f.upper:g}] "
                             f"{f.unit}".rstrip())
-        if f.lower_open and lo <= f.lower:
-            lo = f.lower + 1e-9 * max(1.0, abs(f.upper))
         start = value(golfer, club, name)
         if not lo <= start <= hi:
             raise SpecError(name, start, f"within the --free bounds [{lo:g}, {hi:g}] (the "
@@ -75,6 +76,18 @@ def parse_free(items, golfer, club) -> dict[str, tuple[float, float]]:
     if not out:
         raise SpecError("--free", "none", "at least one field to fit")
     return out
+
+
+def on_bound(v: float, lo: float, hi: float) -> str | None:
+    """``"lower"`` or ``"upper"`` where a fitted value ``v`` lies on that bound of
+    ``[lo, hi]``, else None: within :data:`TOLERANCE` of the bounds' width, the fit's
+    own resolution (it stops once no field moves by more than that)."""
+    tol = TOLERANCE * (hi - lo)
+    if v <= lo + tol:
+        return "lower"
+    if v >= hi - tol:
+        return "upper"
+    return None
 
 
 @dataclasses.dataclass
@@ -143,6 +156,10 @@ def fit(golfer, club, config, bounds: dict, *, verbose: bool = True, log=print) 
             meshes = {n: ps.mesh for n, ps in sol.phases.items()}
             sol, _ = solve_swing(problem, verbose=verbose, warm_start=_zero_design(sol),
                                  meshes=meshes)
+        if sol.interrupted:
+            # Ctrl-C or SIGTERM during the round: the fit stops (nothing is kept before
+            # it converges); the caller reports a stop, not a failed NLP
+            raise KeyboardInterrupt(sol.message)
         if not sol.success:
             raise RuntimeError(f"the fit's NLP failed in round {k}: {sol.status} "
                                f"{sol.message}")

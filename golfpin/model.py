@@ -111,6 +111,18 @@ class StartData:
     address: float = 0.0  # rad
 
 
+def _joint_axis(joint) -> tuple:
+    """A joint model's type and, for a revolute joint about a general axis, the axis
+    (rounded, to compare two models)."""
+    axis = getattr(joint, "axis", None)
+    return (joint.shortname(),) + (() if axis is None else tuple(np.round(axis, 12)))
+
+
+#: Largest start rate (rad/s) a ``<golfpin:start>`` may give: the swing's bound on
+#: every golfer joint's rate, as for ``[swing.joints.<joint>] start_rate``.
+START_RATE_LIMIT = 100.0
+
+
 def _start(node, name: str, model, idx: int) -> StartData | None:
     """The ``<golfpin:start>`` of a golfer joint, checked against its limits (None if
     the joint has none)."""
@@ -135,6 +147,9 @@ def _start(node, name: str, model, idx: int) -> StartData | None:
         if not lo - 1e-6 <= values[attr] <= hi + 1e-6:
             raise SpecError(f"{where} {attr}", values[attr],
                             f"within the joint's limits [{lo:.4g}, {hi:.4g}] deg")
+    if abs(values["rate"]) > START_RATE_LIMIT:
+        raise SpecError(f"{where} rate", values["rate"],
+                        f"within [-{START_RATE_LIMIT:g}, {START_RATE_LIMIT:g}] rad/s")
     return StartData(math.radians(values["angle"]), values["rate"],
                      math.radians(values["address"]))
 
@@ -275,6 +290,8 @@ class GolferModel:
                 out.append(f"body of joint '{name}' (mass, CoM or inertia)")
             if not close(a.jointPlacements[j].homogeneous, b.jointPlacements[j].homogeneous):
                 out.append(f"joint '{name}' origin")
+            if _joint_axis(a.joints[j]) != _joint_axis(b.joints[j]):
+                out.append(f"joint '{name}' type or axis")
             if not (close(a.lowerPositionLimit[i], b.lowerPositionLimit[i])
                     and close(a.upperPositionLimit[i], b.upperPositionLimit[i])):
                 out.append(f"joint '{name}' limits")
@@ -293,6 +310,14 @@ class GolferModel:
         if not (close(self.head_mass, ref.head_mass) and close(self.head_inertia, ref.head_inertia)
                 and close(self.face_from_com, ref.face_from_com)):
             out.append("head (mass, inertia or face centre)")
+        theirs = {f.name: f for f in b.frames}
+        for f in a.frames:  # the links, fixed ones included: face, sole, grip, ...
+            if f.type != pin.FrameType.BODY:
+                continue
+            g = theirs.get(f.name)
+            if g is None or f.parentJoint != g.parentJoint or not close(
+                    f.placement.homogeneous, g.placement.homogeneous):
+                out.append(f"frame '{f.name}' placement")
         return out
 
     def head_deflection(self, q) -> np.ndarray:

@@ -216,20 +216,80 @@ class SwingResult:
         meta["record_sha256"] = _record_digest(meta)
         return meta
 
-    def save(self, directory: str | Path) -> Path:
+    def save(self, directory: str | Path, files: dict[str, bytes | str] | None = None) -> Path:
         """Write ``result.npz`` and ``result.json`` into ``directory`` (created) as one unit.
+
+        ``files`` (``file name -> bytes or text``, e.g. a fit's ``fitted.urdf``) are
+        written in the same unit: whatever fails, and after a kill at any moment,
+        readers see every old file or every new one. They move into place before the
+        pair, and ``result.json`` last.
 
         Other files in ``directory`` (figures, a replay) are left alone; an earlier
         pair there is replaced (``golfpin optimize`` refuses that without ``--force``).
+
+        Raises
+        ------
+        OSError
+            Nothing was written, ``directory`` is as it was: a full disk, or a file in
+            the way that cannot be replaced (an immutable one).
+        golfpin.io.CommittedError
+            The unit is committed but not in place (an I/O error moving it): the next
+            read completes it.
         """
+        import contextlib
+        import errno
+        import os
+        import shutil
+
+        from golfpin.io import COMMIT, STAGING, CommittedError
+
         unknown = sorted(set(self.arrays) - set(ARRAYS))
         if unknown:
             raise ResultError(f"unknown result array '{unknown[0]}'")
+        extra = dict(files or {})
+        for name in extra:
+            if name in ("result.npz", "result.json") or name.startswith(".") or \
+                    Path(name).name != name:
+                raise ResultError(f"'{name}' cannot be saved with a result: a file name "
+                                  "of its directory, other than result.npz and result.json")
         arrays = {k: np.asarray(v) for k, v in self.arrays.items()}
         buffer = io.BytesIO()
         np.savez(buffer, **arrays)
         text = json.dumps(self.record(), indent=1, sort_keys=True)
-        return commit_files(directory, {"result.npz": buffer.getvalue(), "result.json": text})
+        group = {**extra, "result.npz": buffer.getvalue(), "result.json": text}
+        d = Path(directory)
+
+        def withdrawn() -> bool:
+            """After a commit's moves failed: True if none had moved, and the journal is
+            removed (the directory is as it was). It is renamed aside first, so that no
+            reader's recovery moves a file of it meanwhile; one that was partly moved
+            in is put back for the next read to complete."""
+            aside = d / f"{STAGING}{os.getpid()}"
+            try:
+                os.rename(d / COMMIT, aside)
+            except OSError:  # already installed by a reader's recovery, or immovable
+                return False
+            try:
+                untouched = len(list(aside.iterdir())) == len(group)
+            except OSError:
+                untouched = False
+            if not untouched:
+                with contextlib.suppress(OSError):
+                    os.rename(aside, d / COMMIT)
+                return False
+            shutil.rmtree(aside, ignore_errors=True)
+            return True
+
+        try:
+            return commit_files(d, group)
+        except CommittedError as exc:
+            # a refusal (an immutable file in the way) stays: the next read could not
+            # complete the journal either; another failure (EIO) may pass
+            if exc.errno not in (errno.EPERM, errno.EACCES, errno.EROFS) or not withdrawn():
+                raise
+            cause = exc.__cause__ if isinstance(exc.__cause__, OSError) else exc
+            target = getattr(cause, "filename2", None) or cause.filename
+            raise OSError(cause.errno, cause.strerror, target) from None
 
     @classmethod
     def load(cls, directory: str | Path) -> SwingResult:

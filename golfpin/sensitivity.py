@@ -402,6 +402,10 @@ def for_result(problem, solution, result, log=print) -> None:
 
     if not solution.success or solution.multipliers is None:
         return
+    if problem.config.activation == "eq1":
+        log("no design sensitivities: they are those of the collocation NLP, whose "
+            "torques are free profiles; Eq. 1's are not")
+        return
     try:
         specs = specs_from_urdf(problem.gm.urdf_text)
     except GolfpinError:
@@ -414,8 +418,6 @@ def for_result(problem, solution, result, log=print) -> None:
         log("no design sensitivities: the URDF was edited after it was built "
             f"({'; '.join(stale[:3])}), so its specs no longer build it")
         return
-    if problem.config.activation == "eq1":
-        return
     try:
         sens, about = design_sensitivities(problem, solution, *specs)
     except (GolfpinError, RuntimeError) as exc:  # a singular system, a changed structure
@@ -425,15 +427,32 @@ def for_result(problem, solution, result, log=print) -> None:
     result.solver["sensitivities"] = about
 
 
+_PER_STEP = ("carry", "clubhead_speed", "ball_speed", "launch_vertical", "backspin_rpm",
+             "downswing_time")
+
+
+def ranked(sens: dict) -> list[tuple[str, dict]]:
+    """The entries of ``sens`` with a finite number per step for every output, the
+    fields that move carry most first. A saved record writes a non-finite number as
+    null, and an edited one may hold anything: such entries are left out."""
+    def usable(e) -> bool:
+        d = e.get("per_step") if isinstance(e, dict) else None
+        return (isinstance(d, dict) and isinstance(e.get("step_label"), str)
+                and all(isinstance(d.get(k), (int, float)) and math.isfinite(d[k])
+                        for k in _PER_STEP))
+    good = [(name, e) for name, e in sens.items() if usable(e)]
+    return sorted(good, key=lambda kv: -abs(kv[1]["per_step"]["carry"]))
+
+
 def table(sens: dict, rows: int = 8) -> str:
     """The fields that move carry most over their typical steps, as text."""
-    if not sens:
+    ranked_ = ranked(sens)
+    if not ranked_:
         return ""
-    ranked = sorted(sens.items(), key=lambda kv: -abs(kv[1]["per_step"]["carry"]))
     head = (f"{'design sensitivity, per step':34s} {'carry m':>8s} {'head m/s':>9s} "
             f"{'ball m/s':>9s} {'launch deg':>10s} {'spin rpm':>9s} {'time ms':>8s}")
     lines = [head]
-    for name, e in ranked[:rows]:
+    for name, e in ranked_[:rows]:
         d = e["per_step"]
         note = "  (active set changes)" if e.get("active_set_change") else ""
         lines.append(f"{name + ' +' + e['step_label']:34s} {d['carry']:+8.2f} "

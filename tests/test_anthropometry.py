@@ -97,3 +97,51 @@ def test_bad_input_names_the_field_and_range(field, value, word):
 def test_unknown_field_is_refused():
     with pytest.raises(SpecError, match="golfer.heigth"):
         GolferSpec.from_dict({"heigth": 1.8})
+
+
+def test_a_range_of_motion_table_survives_replace():
+    """The spec keeps a table in its own normalised form, which it takes back (as
+    dataclasses.replace and the design's rebuild at a moved field give it)."""
+    import dataclasses
+
+    g = GolferSpec(range_of_motion={"wrist": (-40, 40)})
+    assert g.joint_limits()["wrist"] == (-40.0, 40.0)
+    assert dataclasses.replace(g) == g
+    moved = dataclasses.replace(g, height=1.80)
+    assert moved.range_of_motion == g.range_of_motion and moved.height == 1.80
+
+
+def test_a_shoulder_plane_start_needs_the_two_dof_shoulder():
+    with pytest.raises(SpecError) as err:
+        GolferSpec(start={"shoulder_plane": {"angle": 10}})
+    message = str(err.value)
+    assert message.startswith("golfer.start.shoulder_plane = ") and "\n" not in message
+    assert "exists only with golfer.shoulder = 'two-dof'" in message
+    two = GolferSpec(shoulder="two-dof", start={"shoulder_plane": {"angle": 10}})
+    assert two.start_posture()["shoulder_plane"] == (10.0, 0.0)
+    # a two-dof start taken to one dof keeps the plane's posture: refused the same way
+    import dataclasses
+
+    with pytest.raises(SpecError, match="golfer.start.shoulder_plane"):
+        dataclasses.replace(two, shoulder="one-dof")
+    # the stored form of a one-dof table (the joint at rest) reads back
+    one = GolferSpec(start={"wrist": {"angle": -30}})
+    assert GolferSpec.from_dict(one.to_dict()) == one
+
+
+def test_the_paper_start_hint_is_given_only_for_the_paper_start():
+    def refusal(**kwargs):
+        with pytest.raises(SpecError) as err:
+            GolferSpec(**kwargs)
+        message = str(err.value)
+        assert "is not allowed: must be within" in message and "\n" not in message
+        return message
+
+    hint = "range_of_motion = 'paper'"
+    # the 'top' start's torso -87 is outside the estimated set's -30
+    assert hint not in refusal(range_of_motion="estimated")
+    # no range_of_motion admits a plane of 30 deg: its range is the two-dof shoulder's
+    plane = refusal(shoulder="two-dof", start={"shoulder_plane": {"angle": 30}})
+    assert hint not in plane and "the two-dof shoulder's [-25, 25] deg" in plane
+    # the paper's shoulder -70 is outside the literature set's -39.3
+    assert hint in refusal(start="paper")

@@ -233,8 +233,35 @@ def test_a_urdf_written_before_the_start_element_keeps_its_specs_postures():
     no_spec = re.sub(r"\s*<golfpin:spec>.*?</golfpin:spec>", "", text, flags=re.S)
     bare = load_model(text=no_spec)
     assert bare.unstarted == bare.golfer_joints
-    notice = SwingProblem(bare, SwingConfig()).notices()
-    assert len(notice) == 1 and "torso, shoulder, forearm, wrist: they start at rest" in notice[0]
+    notice = SwingProblem(bare, SwingConfig(joints={"torso": {"start_angle": -60}})).notices()
+    assert len(notice) == 1 and "shoulder, forearm, wrist: they start at rest" in notice[0]
+
+
+def test_a_start_at_rest_at_the_address_posture_is_refused_naming_the_fix(tmp_path, capsys):
+    """From rest at address the club has no swing to guess and the impact's speeds
+    have no derivative: refused in one line (exit 2, nothing written), whether every
+    ``<golfpin:start>`` says so or the URDF has none and no spec; one joint moved
+    off its address is a swing."""
+    from golfpin.errors import SpecError
+
+    text = re.sub(r'<golfpin:start angle="[^"]*" rate="[^"]*" address="([^"]*)"',
+                  r'<golfpin:start angle="\1" rate="0" address="\1"', DEFAULT_URDF.read_text())
+    no_spec = re.sub(r"\s*<golfpin:start [^>]*/>", "", re.sub(
+        r"\s*<golfpin:spec>.*?</golfpin:spec>", "", DEFAULT_URDF.read_text(), flags=re.S))
+    for urdf in (text, no_spec):
+        gm = load_model(text=urdf)
+        assert all(gm.starts.get(j) is None or gm.starts[j].angle == gm.starts[j].address
+                   for j in gm.golfer_joints)
+        with pytest.raises(SpecError, match="^the start of the downswing = 'the address "
+                                            "posture, at rest' is not allowed"):
+            SwingProblem(gm, SwingConfig())
+    SwingProblem(load_model(text=text), SwingConfig(joints={"torso": {"start_angle": -10}}))
+    path, out = tmp_path / "still.urdf", tmp_path / "run"
+    path.write_text(text)
+    assert main(["optimize", "--urdf", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "the start of the downswing" in err
+    assert not out.exists()
 
 
 def test_task_settings_of_a_passive_joint_are_refused_and_a_task_range_only_narrows():

@@ -5,6 +5,7 @@ reaches the best carry a sweep finds and stops where the carry's gradient is zer
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -159,6 +160,7 @@ def test_a_fit_reaches_the_best_carry_of_a_sweep_and_stops_where_its_gradient_is
     (["golfer.sex"], "--free = 'golfer.sex' is not allowed"),
     (["club.loft=16:6"], "--free club.loft = '16:6' is not allowed: must be LO:HI with LO < HI"),
     (["club.loft=6:x"], "--free club.loft = '6:x' is not allowed: must be LO:HI, two numbers"),
+    (["club.loft="], "--free club.loft = '' is not allowed: must be LO:HI, two numbers"),
     (["club.loft=-5:16"], "--free club.loft = '-5:16' is not allowed: must be bounds within "
                           "the field's allowed range [0, 60] deg"),
     (["club.length=1.0:1.3"], "allowed range (0.5, 1.2192] m"),
@@ -178,9 +180,76 @@ def test_bad_free_fields_are_refused_naming_them(free, message, tmp_path, capsys
 
 
 def test_a_design_that_changes_the_model_structure_is_refused():
-    with pytest.raises(SpecError, match="golfer.height"):
+    with pytest.raises(SpecError, match="golfer.height") as err:
         build_design(G, C, ["golfer.height"], gm=load_model(text=build_urdf(
             GolferSpec(shoulder="two-dof"), C)))
+    assert re.match(r"golfer\.height = [0-9.]+ is not allowed", str(err.value)), err.value
+
+
+def test_the_design_rebuilds_a_golfer_with_a_range_of_motion_table():
+    g = GolferSpec(range_of_motion={"wrist": (-40, 40)})
+    moved, _ = with_values(g, C, {"golfer.height": 1.80})
+    assert moved.range_of_motion == g.range_of_motion
+    design = build_design(g, C, ["golfer.height", "club.loft"])
+    plain = build_design(G, C, ["golfer.height", "club.loft"])
+    assert set(design.derivatives) == set(plain.derivatives)
+    for key, d in plain.derivatives.items():  # the joint limits move no model number
+        np.testing.assert_allclose(design.derivatives[key], d, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("name,end", [("club.length", "upper"), ("club.lie", "lower")])
+def test_a_design_on_an_end_of_its_range_has_one_sided_derivatives(name, end):
+    """The club's 48 in and the lie's 30 deg are allowed values at which a central
+    difference would step outside the range. The derivatives there are the Taylor
+    continuation of the central ones a little inside, ``d(edge) = d(in) + (edge -
+    in) d2(in)``, to 1e-6 of the numbers (the URDF's rounding leaves about 1e-8; the
+    uncorrected difference is 2e-4 for the length); the curvatures are the linear
+    extrapolation of central ones at 1.5 and 3 curvature steps inside, to 1e-3 (the
+    one-sided stencil's truncation is about 1e-4; unextrapolated, the curvatures 1.5
+    steps inside differ by 1e-2 for the length)."""
+    from golfpin.design import FD_CURVATURE, FD_FRACTION
+
+    f, key = FIELDS[name], name.split(".")[1]
+    edge = getattr(f, end)
+    inward = -1.0 if end == "upper" else 1.0
+    step = typical_step(name, edge)
+
+    def at(x):
+        return build_design(G, dataclasses.replace(C, **{key: x}), [name], second_order=True)
+
+    d = at(edge)
+    assert d.values[0] == edge
+    shift = 2.0 * FD_FRACTION * step  # the central differences there stay inside
+    near = at(edge + inward * shift)
+    assert set(d.derivatives) == set(near.derivatives)
+    for k, got in d.derivatives.items():
+        scale = max(1.0, float(np.max(np.abs(d.numbers[k]))))
+        taylor = near.derivatives[k] - inward * shift * near.curvatures.get(k, 0.0)
+        assert np.all(np.isfinite(got))
+        np.testing.assert_allclose(got, taylor, rtol=0, atol=1e-6 * scale, err_msg=str(k))
+    h2 = FD_CURVATURE * step
+    a, b = at(edge + inward * 1.5 * h2), at(edge + inward * 3.0 * h2)
+    assert set(d.curvatures) == set(a.curvatures)
+    for k, got in d.curvatures.items():
+        extrapolated = 2.0 * a.curvatures[k] - b.curvatures.get(k, 0.0)
+        scale = max(1.0, float(np.max(np.abs(extrapolated))))
+        np.testing.assert_allclose(got, extrapolated, rtol=0, atol=1e-3 * scale,
+                                   err_msg=str(k))
+
+
+def test_an_undamped_shaft_has_the_damping_derivative_of_a_damped_one():
+    """The damping ratio's typical step is 10 % of its value; at 0 (allowed: an
+    undamped shaft) it is 10 % of the default instead of no step. The dampers are
+    linear in the ratio, so the derivative at 0 is the default design's."""
+    name = "club.damping_ratio"
+    assert typical_step(name, 0.0) == pytest.approx(0.1 * C.damping_ratio) and C.damping_ratio > 0
+    zero = build_design(G, dataclasses.replace(C, damping_ratio=0.0), [name])
+    base = build_design(G, C, [name])
+    assert zero.derivatives and set(zero.derivatives) == set(base.derivatives)
+    for k, d in base.derivatives.items():
+        assert np.all(np.isfinite(zero.derivatives[k]))
+        np.testing.assert_allclose(zero.derivatives[k], d, rtol=1e-6,
+                                   atol=1e-9 * max(1.0, float(np.max(np.abs(d)))))
 
 
 @pytest.mark.slow

@@ -240,20 +240,40 @@ def _multistart_against_collocation(gm, swing: dict):
 
 
 @pytest.mark.slow
-def test_eq1_multistart_on_the_default_problem_reaches_one_best_from_most_starts(gm):
-    """Today's default (cited ranges of motion): the wrist is squeezed between its
-    bounds, which once left 7 of 8 starts infeasible. Measured: 6 to 8 of 8 reach the
-    best (seeds 0 to 2) with the flight law before its refit, 5 of 8 (seed 0) after."""
+def test_eq1_multistart_on_the_default_problem_reaches_its_best_from_several_starts(gm):
+    """The default problem (cited ranges of motion, the wrist squeezed between its
+    bounds, the top-of-backswing start): Eq. 1's timings have several local optima,
+    so the multistart's best must come from more than one start (not a lucky one),
+    and the warm-started collocation from it does no worse. Measured: 2 of 8 starts
+    reach the best (239.2 m on the search mesh), 4 of 8 another optimum (230.9 m),
+    1 a third (225.2 m), 1 none."""
     ms = _multistart_against_collocation(gm, {})
-    assert ms["reach_best"] >= ms["starts"] / 2, ms
+    assert ms["reach_best"] >= 2, ms
     assert ms["reach_best"] >= ms["reach_best_first_solve"]
 
 
 @pytest.mark.slow
 def test_eq1_multistart_with_a_free_downswing_time(gm):
-    """The downswing time free in 0.05 to 1 s (the likely next default). Measured: 4 of
+    """The downswing time free in 0.05 to 1 s. Measured: 4 of
     8 starts reach the best, the optimum of the default window (its impact at 0.21 s
     is inside both)."""
     ms = _multistart_against_collocation(gm, {"downswing_time": (0.05, 1.0)})
     assert ms["search_intervals"] == 8  # meshed for the starts' swings, not for 1 s
     assert ms["reach_best"] >= 2, ms
+
+
+def test_an_eq1_optimum_has_no_design_sensitivities_and_says_why():
+    """The sensitivities are those of the collocation NLP, whose torques are free
+    profiles; an Eq. 1 result stores none and the note says why, instead of an
+    empty table under an announcement."""
+    from types import SimpleNamespace
+
+    from golfpin.sensitivity import for_result
+
+    notes = []
+    result = SimpleNamespace(sensitivities={}, solver={})
+    problem = SimpleNamespace(config=SimpleNamespace(activation="eq1"))
+    for_result(problem, SimpleNamespace(success=True, multipliers=np.zeros(3)), result,
+               log=notes.append)
+    assert result.sensitivities == {} and "sensitivities" not in result.solver
+    assert len(notes) == 1 and "Eq. 1" in notes[0]

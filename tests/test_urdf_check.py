@@ -59,6 +59,10 @@ CASES = {
     "start outside the limits": (_edit('<golfpin:start angle="-35"', '<golfpin:start angle="-80"'),
                                  "urdf joint 'wrist' <golfpin:start> angle = -80.0.*within the "
                                  "joint's limits \\[-35, 36\\] deg"),
+    "start rate outside the swing's rate bound": (
+        _edit('<golfpin:start angle="-35" rate="0"', '<golfpin:start angle="-35" rate="1e6"'),
+        "urdf joint 'wrist' <golfpin:start> rate = 1000000.0 is not allowed: must be within "
+        "\\[-100, 100\\] rad/s"),
     "start not a number": (_edit('<golfpin:start angle="-35"', '<golfpin:start angle="x"'),
                            "urdf joint 'wrist' <golfpin:start> angle = 'x'"),
     "start on the shaft": (_edit('<golfpin:spring stiffness="53.9461456056"/>',

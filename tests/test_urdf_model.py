@@ -286,3 +286,23 @@ def test_end_range_values_are_the_digitised_ones():
                                     data[("derived", "e-fold width at the softest direction")]],
                                    abs=0.05)
     assert round(math.sqrt(widths[0] * widths[1])) == width
+
+
+@pytest.mark.parametrize("old, new, named", [
+    ('<axis xyz="0 0 1"/>', '<axis xyz="0 0.3 1"/>', "joint 'torso' type or axis"),
+    ('<origin xyz="0.0423 0.0029 0.001" rpy="0 0 0"/>',
+     '<origin xyz="0.0423 0.0029 0.001" rpy="0 0 0.2"/>', "frame 'face_centre' placement"),
+    ('<origin xyz="0.037193715025 0.0029 0.0305622369545" rpy="0 0 0"/>',
+     '<origin xyz="0.087193715025 0.0029 0.0305622369545" rpy="0 0 0"/>',
+     "frame 'sole' placement"),
+])
+def test_stale_spec_sees_a_tilted_axis_and_a_moved_or_turned_frame(old, new, named):
+    """A joint axis tilted off its spec's, or a fixed frame moved or turned (the face
+    frame's yaw is the loft a launch reads), is a URDF its spec no longer builds; each
+    edit is named alone."""
+    from golfpin.model import DEFAULT_URDF, load_model
+
+    text = DEFAULT_URDF.read_text()
+    assert text.count(old) >= 1
+    edited = text.replace(old, new, 1)
+    assert load_model(text=edited).stale_spec() == [named]

@@ -3,6 +3,7 @@ shaft-bending metric against numeric Pinocchio, the measurement table, bad input
 
 from __future__ import annotations
 
+import csv
 import math
 
 import numpy as np
@@ -175,3 +176,21 @@ def test_a_data_file_with_a_missing_column_exits_2_naming_it(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and str(bad) in err and "no column 'verified'" in err
     assert not out.exists() and "verified" in COLUMNS
+
+
+def test_a_bad_number_is_named_by_its_line_in_the_file_comments_counted(tmp_path):
+    """The shipped table has comment lines above its header; a bad number in a data
+    row is reported at that row's line in the file, as an editor shows it."""
+    from golfpin.errors import SpecError
+
+    lines = default_path().read_text().splitlines()
+    data = [n for n, ln in enumerate(lines) if ln.strip() and not ln.startswith("#")]
+    assert data[0] > 0  # the header is below comment lines
+    n = data[3]  # the third data row below the header
+    cells = next(csv.reader([lines[n]]))
+    cells[COLUMNS.index("low")] = "abc"
+    lines[n] = ",".join(f'"{c}"' if "," in c else c for c in cells)
+    bad = tmp_path / "m.csv"
+    bad.write_text("\n".join(lines) + "\n")
+    with pytest.raises(SpecError, match=f"m.csv line {n + 1} low/high"):
+        load_measurements(bad)

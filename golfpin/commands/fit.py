@@ -11,9 +11,14 @@ values, their bounds and each round, its URDF is the fitted club's (also written
 ``DIR/fitted.urdf``) and its ``sensitivities`` are the fitted optimum's (a fitted
 interior field's carry derivative is zero; one on a bound is named in the summary).
 
+The result pair and ``fitted.urdf`` are saved as one unit; if that fails (a full
+disk), they are saved in a new temporary directory, which the error names.
+
 Exit status: 0 when the fit converged and the result is saved; 1 when a solve failed
-(nothing is saved) or the run was interrupted; 2 for bad input (nothing is
-written).
+or the run was interrupted (before the fit converges nothing is saved; a Ctrl-C or
+SIGTERM after it is reported once the result is saved), or the result could not be
+saved in ``--out``; 2 for bad input (nothing is written); 130 for Ctrl-C before the
+first NLP starts (nothing is written).
 """
 
 from __future__ import annotations
@@ -83,9 +88,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _fit_and_save(args, golfer, club, config, bounds, stop) -> int:
-    from golfpin.fit import fit
-    from golfpin.io import atomic_write
+    from golfpin.commands._common import describe_result, result_in
+    from golfpin.commands.optimize import save_or_rescue
+    from golfpin.fit import fit, on_bound
     from golfpin.report import build_result, summary_table
+
+    replaced = describe_result(args.out) if result_in(args.out) else None  # --force
 
     if not args.quiet:
         free = ", ".join(f"{n} in [{lo:g}, {hi:g}]" for n, (lo, hi) in bounds.items())
@@ -97,32 +105,53 @@ def _fit_and_save(args, golfer, club, config, bounds, stop) -> int:
     except RuntimeError as exc:
         print(f"golfpin fit: FAILED: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # a signal during a round (fit.fit stops the fit)
+        if not stop.armed:
+            raise  # before the first NLP started: nothing was solved (exit 130)
+        print(f"golfpin fit: interrupted ({stop.what}); nothing saved", file=sys.stderr)
+        return 1
     stop.arm()
     if stop.requested or outcome.solution.status == "interrupted":
-        print("golfpin fit: interrupted; nothing saved", file=sys.stderr)
+        print(f"golfpin fit: interrupted ({stop.what}); nothing saved", file=sys.stderr)
         return 1
+    # from here on the fit has converged: a signal is recorded, the result saved, and
+    # the stop reported after the save, as optimize does
     result = build_result(outcome.problem, outcome.solution, outcome.timings)
     result.specs["fit"] = outcome.record()
-    if args.sensitivities and result.failure is None:
+    if stop.requested:  # during the re-simulation and the metrics
+        result.solver["interrupted"] = True
+    elif args.sensitivities and result.failure is None:
         from golfpin.sensitivity import for_result
 
+        if not args.quiet:
+            print("golfpin fit: computing the design sensitivities (--no-sensitivities "
+                  "skips them)", flush=True)
         for_result(outcome.problem, outcome.solution, result,
                    log=lambda line: print(f"golfpin fit: note: {line}", file=sys.stderr))
-    result.save(args.out)
-    atomic_write(args.out / "fitted.urdf", outcome.problem.gm.urdf_text)
+    # the fitted URDF in the same unit as the pair; a failed save goes elsewhere
+    saved_in, code = save_or_rescue(result, args.out, replaced, command="golfpin fit",
+                                    files={"fitted.urdf": outcome.problem.gm.urdf_text})
     print(summary_table(result))
     lines = ["fitted design:"]
     for name, (lo, hi) in bounds.items():
         v = outcome.values[name]
-        at = " (on its lower bound)" if v <= lo + 1e-9 * (hi - lo) else (
-            " (on its upper bound)" if v >= hi - 1e-9 * (hi - lo) else "")
+        side = on_bound(v, lo, hi)  # to the fit's own tolerance of the bounds' width
+        at = "" if side is None else f" (on its {side} bound)"
         grad = result.sensitivities.get(name, {}).get("carry")
         g = "" if grad is None else f", d carry/d field {grad:+.3g} m per unit"
         lines.append(f"  {name}: {outcome.start[name]:g} -> {v:.6g}{at}{g}")
     print("\n".join(lines))
-    print(f"wrote {args.out / 'result.npz'}, {args.out / 'result.json'} and "
-          f"{args.out / 'fitted.urdf'} ({outcome.timings['fit_total']:.1f} s)")
-    if result.failure:
-        print(f"golfpin fit: FAILED: {result.failure}", file=sys.stderr)
+    if saved_in is None:
         return 1
-    return 0
+    print(f"wrote {saved_in / 'result.npz'}, {saved_in / 'result.json'} and "
+          f"{saved_in / 'fitted.urdf'} ({outcome.timings['fit_total']:.1f} s)")
+    if result.failure:
+        print(f"golfpin fit: FAILED: {result.failure} (saved in {saved_in}, marked failed)",
+              file=sys.stderr)
+        return 1
+    if stop.requested:
+        print(f"golfpin fit: interrupted ({stop.what}) after the solve; the result is saved "
+              f"in {saved_in}, complete, with its own status ({outcome.solution.status})",
+              file=sys.stderr)
+        return 1
+    return code

@@ -158,23 +158,12 @@ def _solve_and_save(args, problem, stop, replaced: str | None, guess=None,
     elif getattr(args, "sensitivities", True) and result.failure is None:
         from golfpin.sensitivity import for_result
 
-        if not args.quiet:
+        if not args.quiet and problem.config.activation != "eq1":
             print("golfpin optimize: computing the design sensitivities (--no-sensitivities "
                   "skips them)", flush=True)
         for_result(problem, solution, result,
                    log=lambda line: print(f"golfpin optimize: note: {line}", file=sys.stderr))
-    from golfpin.io import CommittedError
-
-    saved_in, code = args.out, 0
-    try:
-        result.save(args.out)
-    except CommittedError as exc:  # durable, in the journal: the next read retries the move
-        print(f"golfpin optimize: error: the result is saved in {args.out}'s journal, but "
-              f"{exc.strerror}", file=sys.stderr)
-        code = 1
-    except OSError as exc:
-        saved_in = _save_elsewhere(result, args.out, exc, replaced)
-        code = 1
+    saved_in, code = save_or_rescue(result, args.out, replaced)
     print(summary_table(result))
     if result.sensitivities:
         from golfpin.sensitivity import table
@@ -219,24 +208,45 @@ def _solve_and_save(args, problem, stop, replaced: str | None, guess=None,
     return code
 
 
-def _save_elsewhere(result, out: Path, exc: OSError, replaced: str | None) -> Path | None:
+def save_or_rescue(result, out: Path, replaced: str | None, *, files=None,
+                   command: str = "golfpin optimize") -> tuple[Path | None, int]:
+    """Save ``result``, with ``files`` in the same unit (:meth:`SwingResult.save
+    <golfpin.result.SwingResult.save>`), in ``out``, or else where
+    :func:`_save_elsewhere` can. Returns the directory that holds it (None: none)
+    and the exit status so far: 0 when saved in ``out``, else 1 (``command``'s error
+    line is printed)."""
+    from golfpin.io import CommittedError
+
+    try:
+        result.save(out, files)
+    except CommittedError as exc:  # durable, in the journal: the next read retries the move
+        print(f"{command}: error: the result is saved in {out}'s journal, but "
+              f"{exc.strerror}", file=sys.stderr)
+        return out, 1
+    except OSError as exc:
+        return _save_elsewhere(result, out, exc, replaced, files=files, command=command), 1
+    return out, 0
+
+
+def _save_elsewhere(result, out: Path, exc: OSError, replaced: str | None, *, files=None,
+                    command: str = "golfpin optimize") -> Path | None:
     """The result could not be written to ``--out`` (checked before the solve, so the
     disk filled or the directory changed meanwhile; the journal leaves ``--out`` as it
-    was: its previous result, if any, or nothing): save it in a new temporary
-    directory instead, so that the solve is not lost, and say where. Returns that
-    directory, or None if it could not be written either."""
+    was: its previous result, if any, or nothing): save it, with ``files``, in a new
+    temporary directory instead, so that the solve is not lost, and say where.
+    Returns that directory, or None if it could not be written either."""
     import tempfile
 
     reason = exc.strerror or str(exc)
     kept = f"; {out} still holds the previous result ({replaced})" if replaced else ""
     try:
         rescue = Path(tempfile.mkdtemp(prefix="golfpin-unsaved-"))
-        result.save(rescue)
+        result.save(rescue, files)
     except OSError as exc2:
-        print(f"golfpin optimize: error: could not save the result in {out} ({reason}) "
+        print(f"{command}: error: could not save the result in {out} ({reason}) "
               f"nor in a temporary directory ({exc2.strerror or exc2}){kept}",
               file=sys.stderr)
         return None
-    print(f"golfpin optimize: error: could not save the result in {out} ({reason}); "
+    print(f"{command}: error: could not save the result in {out} ({reason}); "
           f"saved it in {rescue} instead{kept}", file=sys.stderr)
     return rescue

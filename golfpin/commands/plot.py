@@ -56,8 +56,6 @@ def run(args: argparse.Namespace) -> int:
     warn_if_failed(result, args.result, "plot")
     skipped: dict = {}
     figures = all_figures(result, gm, skipped=skipped)
-    for name, why in skipped.items():
-        print(f"golfpin plot: {NAMES[name]} left out: {why}", file=sys.stderr)
     for name in figures:  # every file, before the first is written (an existing
         # figure, read-only or not, is replaced as atomic_write does)
         for fmt in args.format:
@@ -66,6 +64,8 @@ def run(args: argparse.Namespace) -> int:
                 raise SpecError("--out", str(target), "a file name (it is a directory)")
     paths = []
     with output_lock(args.out, "golfpin plot"):
+        for name, why in skipped.items():  # once the run is not refused
+            print(f"golfpin plot: {NAMES[name]} left out: {why}", file=sys.stderr)
         for name, (fig, _data) in figures.items():
             if result.failure:
                 mark_figure(fig, result.failure)

@@ -125,7 +125,11 @@ def _run(args, sweep, guess) -> int:
                                    log=log, figures=not args.no_figures, guess=guess,
                                    continuation=continuation)
         except KeyboardInterrupt:  # while the cluster starts or closes
-            print("golfpin sweep: interrupted (Ctrl-C)", file=sys.stderr)
+            from golfpin.ocp.interrupt import active
+
+            stop = active()
+            print(f"golfpin sweep: interrupted ({stop.what if stop else 'Ctrl-C'})",
+                  file=sys.stderr)
             return 1
     table = args.out / "summary.csv"
     print(f"golfpin sweep: {result.ok} ok, {result.failed} failed of {len(sweep.designs)} "

@@ -30,13 +30,57 @@ Several phases: ``Problem([a, b])``, ``prob.link("a", "b", g, lower, upper)`` wi
 with ``phase.lagrange(f)`` (objective) or ``phase.integral(name, f)`` (for events).
 """
 
-from golfpin.ocp.compiled import Compiler
-from golfpin.ocp.ipopt import Ipopt, Progress
-from golfpin.ocp.mesh import LGR, Mesh, MeshIteration, Refinement
-from golfpin.ocp.problem import Endpoints, Group, Phase, PhaseEnd, Problem, ProblemError, Var
-from golfpin.ocp.solution import PhaseSolution, Resimulation, Solution
-from golfpin.ocp.solver import solve
-from golfpin.ocp.transcription import DEFECT_FORMS, Layout, NLPResult, Transcription
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # for type checkers and documentation tools; at run time, __getattr__
+    from golfpin.ocp.compiled import Compiler
+    from golfpin.ocp.ipopt import Ipopt, Progress
+    from golfpin.ocp.mesh import LGR, Mesh, MeshIteration, Refinement
+    from golfpin.ocp.problem import (
+        Endpoints,
+        Group,
+        Phase,
+        PhaseEnd,
+        Problem,
+        ProblemError,
+        Var,
+    )
+    from golfpin.ocp.solution import PhaseSolution, Resimulation, Solution
+    from golfpin.ocp.solver import solve
+    from golfpin.ocp.transcription import DEFECT_FORMS, Layout, NLPResult, Transcription
+
+#: exported name -> the module that defines it. They are imported on first use
+#: (PEP 562): importing one light module of the package, such as
+#: :mod:`golfpin.ocp.interrupt` at the command line's start, does not pay for
+#: CasADi, SciPy and the solver.
+_EXPORTS = {
+    "Compiler": "compiled",
+    "Ipopt": "ipopt", "Progress": "ipopt",
+    "LGR": "mesh", "Mesh": "mesh", "MeshIteration": "mesh", "Refinement": "mesh",
+    "Endpoints": "problem", "Group": "problem", "Phase": "problem", "PhaseEnd": "problem",
+    "Problem": "problem", "ProblemError": "problem", "Var": "problem",
+    "PhaseSolution": "solution", "Resimulation": "solution", "Solution": "solution",
+    "solve": "solver",
+    "DEFECT_FORMS": "transcription", "Layout": "transcription", "NLPResult": "transcription",
+    "Transcription": "transcription",
+}
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))
+
 
 __all__ = [
     "Group",

@@ -16,7 +16,9 @@ raises it again from a safe place, and :meth:`StopRequest.hold` defers it over a
 few lines that must not be cut in two (a lock taken and its record written).
 
 :func:`active` is the request installed now (the solver uses it, or installs its own
-for its own duration when there is none).
+for its own duration when there is none). :class:`Interrupted` is the
+KeyboardInterrupt of a stop that came once part of the work was kept (the command
+line reports what is kept and exits 1, not 130).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ import signal
 import sys
 import threading
 
-__all__ = ["StopRequest", "active", "signal_name"]
+__all__ = ["Interrupted", "StopRequest", "active", "signal_name"]
 
 _LOCAL = threading.local()  # per thread: the installed requests, innermost last
 
@@ -51,6 +53,27 @@ def signal_name(signum: int | None) -> str:
         return signal.Signals(signum).name
     except ValueError:
         return f"signal {signum}"
+
+
+class Interrupted(KeyboardInterrupt):
+    """A stop that came once part of the work was kept.
+
+    A plain KeyboardInterrupt means that nothing was written (the command line exits
+    130); this one carries what is kept, for the command line to report (exit 1).
+
+    Parameters
+    ----------
+    kept : str
+        What is kept and how to go on, e.g. ``"the designs solved so far are kept in
+        DIR"``.
+    signum : int, optional
+        The signal that stopped the work (None: not known).
+    """
+
+    def __init__(self, kept: str, signum: int | None = None):
+        super().__init__(kept)
+        self.kept = kept
+        self.signum = signum
 
 
 class StopRequest:
@@ -91,9 +114,11 @@ class StopRequest:
         first = self.received is None
         self.received = signum
         if first:
-            from golfpin.ocp.compiled import skip_builds_at_exit
-
-            skip_builds_at_exit()  # the user asked the program to stop
+            # the user asked the program to stop; without the compiled module loaded
+            # there are no builds (and a handler should not import CasADi)
+            compiled = sys.modules.get("golfpin.ocp.compiled")
+            if compiled is not None:
+                compiled.skip_builds_at_exit()
             if self.armed and self.announce:
                 print(self.announce.replace("{signal}", self.what), file=sys.stderr,
                       flush=True)
@@ -142,9 +167,16 @@ class StopRequest:
             signal.signal(sig, previous if previous is not None else signal.SIG_DFL)
         self._previous.clear()
 
-    def keep_recording(self) -> None:
-        """Leave the handlers recording for the rest of the process (its end: a late
-        signal is recorded, never raised), and forget what they replaced."""
+    def ignore_from_now(self) -> None:
+        """Ignore SIGINT and SIGTERM for the rest of the process, and forget the
+        handlers this request replaced: for a program whose work is done, so that a
+        late signal cannot kill it after its output is written. ``SIG_IGN``, not a
+        Python handler: the interpreter's finalisation resets every Python-level
+        handler to the default action (a signal then kills the process), while an
+        ignored signal stays ignored to the end."""
+        if threading.current_thread() is threading.main_thread():
+            for sig in self.SIGNALS:
+                signal.signal(sig, signal.SIG_IGN)
         self.armed = True
         stack = _stack()
         if stack and stack[-1] is self:

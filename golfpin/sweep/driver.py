@@ -43,6 +43,7 @@ from pathlib import Path
 
 from golfpin import __version__
 from golfpin.errors import SpecError
+from golfpin.ocp.interrupt import active, signal_name
 from golfpin.sweep import table
 from golfpin.sweep.worker import HEURISTIC, DesignTask, solve_design, start_of
 
@@ -70,7 +71,9 @@ class SweepRun:
     skipped : int
         Designs already finished (ok, or failed and not retried) before this run.
     interrupted : bool
-        The run stopped on Ctrl-C.
+        The run stopped on Ctrl-C or SIGTERM.
+    stopped_by : int or None
+        The signal that stopped it (None: not interrupted, or not known).
     wall_time : float
         From the first submission to the last outcome (s).
     files : list of Path
@@ -83,6 +86,7 @@ class SweepRun:
     failed: int = 0
     skipped: int = 0
     interrupted: bool = False
+    stopped_by: int | None = None
     wall_time: float = 0.0
     files: list = field(default_factory=list)
 
@@ -286,6 +290,7 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
         return table.write_summary(out, sweep.fields, rows)
 
     start = time.perf_counter()
+    flag = None
     try:
         write_table()
         if todo:
@@ -297,16 +302,18 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
                 parents = (continuation_tree(sweep.designs, sweep.fields,
                                              [table_value(sweep.base, f) for f in sweep.fields]),
                            {d.index: d for d in sweep.designs})
-            with _sigint_flag() as stop:
+            with _sigint_flag() as flag:
                 _loop(client, todo, running, outcomes, out, run, log, task, start,
-                      write_table, guess, stop, start_key_, parents)
+                      write_table, guess, flag, start_key_, parents)
     except KeyboardInterrupt:
         run.interrupted = True
+        run.stopped_by = _stop_signal(flag)
+        what = signal_name(run.stopped_by)
         for d in running.values():
             outcomes[d.index] = {"status": "interrupted",
-                                 "reason": "Ctrl-C: stopped before it finished"}
+                                 "reason": f"{what}: stopped before it finished"}
         write_table()
-        log(f"sweep: interrupted (Ctrl-C); {len(running)} designs stopped, "
+        log(f"sweep: interrupted ({what}); {len(running)} designs stopped, "
             f"{len(todo) - run.ran - len(running)} not started; the table is written, "
             "and the same command runs what is left")
         if running:
@@ -324,19 +331,35 @@ def run_sweep(sweep, out: str | Path, client=None, *, retry_failed: bool = False
     return run
 
 
+def _stop_signal(flag) -> int | None:
+    """The signal that stopped the run: the one ``flag`` (:func:`_sigint_flag`)
+    recorded, else the one the command line's stop request recorded (a signal
+    outside the flag's block), else None."""
+    if flag is not None and flag.signum is not None:
+        return flag.signum
+    request = active()
+    return request.received if request is not None else None
+
+
 @contextlib.contextmanager
 def _sigint_flag():
     """A :class:`threading.Event` that SIGINT and SIGTERM set while the block runs (in
-    the main thread; elsewhere signals do not arrive and the event stays clear). A
-    signal the process ignores (``SIG_IGN``, e.g. SIGINT of a background job) stays
-    ignored."""
+    the main thread; elsewhere signals do not arrive and the event stays clear); its
+    ``signum`` is the last signal that set it. A signal the process ignores
+    (``SIG_IGN``, e.g. SIGINT of a background job) stays ignored."""
     stop = threading.Event()
+    stop.signum = None
     installed = {}
+
+    def handler(signum, frame):
+        stop.signum = signum
+        stop.set()
+
     if threading.current_thread() is threading.main_thread():
         for sig in (signal.SIGINT, signal.SIGTERM):
             previous = signal.getsignal(sig)
             if previous is not signal.SIG_IGN:
-                signal.signal(sig, lambda signum, frame: stop.set())
+                signal.signal(sig, handler)
                 installed[sig] = previous
     try:
         yield stop

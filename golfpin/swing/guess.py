@@ -6,11 +6,11 @@ the golfer set the club behind the ball) at constant angular acceleration, the
 shaft straight, each activation rising at its RTD limit; the implicit dynamics
 take the accelerations of that motion. The NLP then makes it dynamic.
 
-It replaced a forward simulation under full activations (measured on the first
-mesh with the cited ranges of motion): that simulation rolled the forearm more
-than 130 deg past square, and when the forearm's range allowed such a start Ipopt
-found a poor local optimum (19 m/s against 43 m/s with the range cut to 135 or
-180 deg). From the kinematic guess all three forearm ranges give the same optimum.
+A forward simulation under full activations is the obvious alternative and a worse
+one: it rolls the forearm more than 130 deg past square, and where the forearm's
+range admits that, Ipopt finds a poor local optimum (19 m/s against 43 m/s on the
+first mesh). From the kinematic guess the forearm's ranges of motion give one
+optimum.
 """
 
 from __future__ import annotations

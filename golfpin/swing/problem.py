@@ -45,7 +45,7 @@ from golfpin.ball.params import Ball
 from golfpin.club import FACE_TO_HEAD
 from golfpin.dynamics import SwingDynamics, swing_dynamics
 from golfpin.errors import SpecError
-from golfpin.model import GolferModel
+from golfpin.model import START_RATE_LIMIT, GolferModel
 from golfpin.ocp import LGR, Group, Phase, Problem
 from golfpin.swing.config import SwingConfig
 
@@ -154,10 +154,11 @@ class SwingProblem:
         ``joint_limits = "passive"`` has hard limits only, and with a free downswing
         the refinement may stall on the wrist's limit (docs/choices.md)."""
         out = []
-        if self.gm.unstarted:
-            n = len(self.gm.unstarted)
+        unstarted = [j for j in self.gm.unstarted if self.config.joint(j).start_angle is None]
+        if unstarted:
+            n = len(unstarted)
             out.append(f"the URDF gives no start posture (<golfpin:start>) for "
-                       f"{', '.join(self.gm.unstarted)}: {'it starts' if n == 1 else 'they start'}"
+                       f"{', '.join(unstarted)}: {'it starts' if n == 1 else 'they start'}"
                        " at rest at 0 deg; add one, or set [swing.joints.<joint>] start_angle")
         if self.config.joint_limits == "passive" and not self.gm.end_range:
             out.append("the URDF has no <golfpin:end_range>, so every joint limit is "
@@ -262,6 +263,17 @@ class SwingProblem:
             if not lo <= fa <= fb <= hi:
                 raise SpecError(f"swing.joints.{name}.start_activation", [fa, fb],
                                 f"inside the joint's activation range [{lo:g}, {hi:g}]")
+        # From rest at address the club has no swing to guess, and the impact's speeds
+        # and directions (square roots, atan2) have no derivative at zero velocity.
+        if all(abs(self.start(name)[0] - self._address(name)) <= tol
+               and self.start(name)[1] == 0.0 for name in known):
+            raise SpecError("the start of the downswing", "the address posture, at rest",
+                            "away from the address in at least one golfer joint (set "
+                            "<golfpin:start angle> or [swing.joints.<joint>] start_angle)")
+
+    def _address(self, joint: str) -> float:
+        own = self.gm.starts.get(joint)
+        return own.address if own is not None else 0.0
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles (rad) and rates (rad/s) at the start of the downswing (shaft at
@@ -344,7 +356,7 @@ class SwingProblem:
             q.append(swing.state(f"q_{name}", lo, hi, initial=float(q0[i]),
                                  scale=1.0 if i in golfer else 0.05))
         for i, name in enumerate(self.joint_names):
-            vmax = 100.0 if i in golfer else 50.0
+            vmax = START_RATE_LIMIT if i in golfer else 50.0
             v.append(swing.state(f"v_{name}", -vmax, vmax, initial=float(v0[i]),
                                  scale=20.0 if i in golfer else 2.0))
         gens = self.dyn.generators

@@ -114,7 +114,8 @@ def run_validation(tables: dict, out: str | Path, *, studies=STUDIES, quick: boo
     ``quick`` solves each design on its first mesh only; ``data`` replaces golfpin's
     measurement file; ``workers`` / ``scheduler`` choose the Dask cluster as
     ``golfpin sweep`` does. Raises :class:`~golfpin.errors.SpecError` for bad input
-    before anything runs.
+    before anything runs, and :class:`~golfpin.ocp.interrupt.Interrupted` when Ctrl-C
+    or SIGTERM stops the sweep (its finished designs are kept; no scorecard).
     """
     from golfpin.sweep import sweep_from_dict
     from golfpin.sweep.spec import table_value
@@ -147,12 +148,17 @@ def run_validation(tables: dict, out: str | Path, *, studies=STUDIES, quick: boo
 
 
 def _run_sweep(sweep, out: Path, workers, scheduler, log) -> list[dict]:
+    """The sweep's rows; :class:`~golfpin.ocp.interrupt.Interrupted` (exit 1, naming
+    the signal) when a signal stopped it: the designs it finished are saved, and the
+    scorecard is not written from a part of them."""
+    from golfpin.ocp.interrupt import Interrupted
     from golfpin.sweep.driver import connect, run_sweep
 
     with connect(workers, scheduler) as client:
         run = run_sweep(sweep, out, client, log=log, figures=False, continuation=True)
     if run.interrupted:
-        raise KeyboardInterrupt
+        raise Interrupted(f"no scorecard is written; the designs solved so far are saved "
+                          f"in {out} (the same command solves the rest)", run.stopped_by)
     return run.rows
 
 

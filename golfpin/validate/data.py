@@ -53,7 +53,7 @@ def load_measurements(path: str | Path | None = None, option: str = "--data"
     SpecError
         A missing or unreadable file, a missing column, a number that is not one, a
         range whose low end is above its high end, an unknown ``verified`` kind or a
-        quantity given twice; the message names the file, the row and the column.
+        quantity given twice; the message names the file, the row's line and the column.
     """
     p = Path(path) if path is not None else default_path()
     kind = path_kind(p)
@@ -63,16 +63,18 @@ def load_measurements(path: str | Path | None = None, option: str = "--data"
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError(option, str(p), f"a readable UTF-8 CSV file ({exc})") from None
-    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
-    reader = csv.DictReader(lines)
+    # Comment and blank lines are dropped; a message names the row's line in the file.
+    kept = [(n, ln) for n, ln in enumerate(text.splitlines(), start=1)
+            if ln.strip() and not ln.lstrip().startswith("#")]
+    reader = csv.DictReader(ln for _, ln in kept)
     header = reader.fieldnames or []
     missing = [c for c in COLUMNS if c not in header]
     if missing:
         raise SpecError(option, str(p), f"a measurement table with the columns "
                         f"{', '.join(COLUMNS)} (it has no column '{missing[0]}')")
     out: dict[tuple[str, str], Measurement] = {}
-    for n, row in enumerate(reader, start=2):
-        where = f"{p} row {n}"
+    for row in reader:
+        where = f"{p} line {kept[reader.line_num - 1][0]}"
         try:
             low, high = float(row["low"]), float(row["high"])
         except (TypeError, ValueError):

@@ -97,16 +97,22 @@ def headline_table(results, labels, markdown: bool = False) -> tuple[list[tuple]
     return rows, "\n".join(lines)
 
 
+def _cell(text) -> str:
+    """``text`` as one Markdown table cell: a pipe would split it."""
+    return str(text).replace("|", "\\|")
+
+
 def _markdown(rows, results, labels) -> str:
-    lines = ["| | " + " | ".join(labels) + " |", "|---" * (len(labels) + 1) + "|"]
+    lines = ["| | " + " | ".join(map(_cell, labels)) + " |",
+             "|---" * (len(labels) + 1) + "|"]
     for _, label, unit, values in rows:
         cells = ["" if v is None else f"{v:.4g}" for v in values]
-        lines.append(f"| {label}{f' ({unit})' if unit else ''} | " + " | ".join(cells) + " |")
+        lines.append(f"| {_cell(label)}{f' ({unit})' if unit else ''} | "
+                     + " | ".join(cells) + " |")
     lines.append("| on its bounds | " + " | ".join(
-        "; ".join(r.metrics.get("active_bounds", [])).replace("|", "\\|")
-        for r in results) + " |")
+        _cell("; ".join(r.metrics.get("active_bounds", []))) for r in results) + " |")
     lines.append("| solver status | " + " | ".join(
-        str(r.solver.get("status", "?")) for r in results) + " |")
+        _cell(r.solver.get("status", "?")) for r in results) + " |")
     return "\n".join(lines)
 
 

@@ -266,11 +266,15 @@ def fig_sensitivities(result: SwingResult, rows: int = 12) -> tuple[Figure, dict
         ``fields`` (labels, top first), ``carry`` (m per step), ``clubhead_speed``
         (m/s per step), ``active_set_change`` (bool per field).
     """
-    sens = result.sensitivities
-    if not sens:
+    from golfpin.sensitivity import ranked as ranked_sensitivities
+
+    if not result.sensitivities:
         raise ResultError("the result has no design sensitivities (golfpin optimize "
                           "computes them unless --no-sensitivities)")
-    ranked = sorted(sens.items(), key=lambda kv: -abs(kv[1]["per_step"]["carry"]))[:rows]
+    ranked = ranked_sensitivities(result.sensitivities)[:rows]
+    if not ranked:
+        raise ResultError("none of the result's design sensitivities has a finite "
+                          "change per step")
     labels = [f"{name} +{e['step_label']}" for name, e in ranked]
     carry = np.array([e["per_step"]["carry"] for _, e in ranked])
     speed = np.array([e["per_step"]["clubhead_speed"] for _, e in ranked])
@@ -307,9 +311,8 @@ def all_figures(result: SwingResult, gm: GolferModel | None = None,
     makers = {"torques": lambda: fig_torques(result),
               "shaft": lambda: fig_shaft_deflection(result, gm),
               "flight": lambda: fig_ball_flight(result),
-              "grip": lambda: fig_grip(result, gm)}
-    if result.sensitivities:  # computed by optimize and fit unless asked not to
-        makers["sensitivities"] = lambda: fig_sensitivities(result)
+              "grip": lambda: fig_grip(result, gm),
+              "sensitivities": lambda: fig_sensitivities(result)}
     out, errors = {}, {}
     for name, make in makers.items():
         try:

@@ -348,13 +348,14 @@ def test_initial_bounds_outside_state_bounds_are_rejected():
 
 
 def test_ocp_imports_no_pinocchio_and_nothing_golf():
-    """DESIGN.md layering: ocp/ may use only golfpin's error base class."""
+    """DESIGN.md layering: ocp/ may use only golfpin's error base class (every name
+    it exports loaded, since the package loads its modules on first use)."""
     import ast
     import subprocess
     import sys
     from pathlib import Path
 
-    code = ("import sys, golfpin.ocp; "
+    code = ("import sys, golfpin.ocp; [getattr(golfpin.ocp, n) for n in golfpin.ocp.__all__]; "
             "print(sorted(m for m in sys.modules if m.startswith(('golfpin', 'pinocchio'))))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, cwd=Path(__file__).resolve().parents[2]).stdout

@@ -121,3 +121,13 @@ def test_headline_table_rows_hold_the_metrics(two):
     lines = md.splitlines()
     assert lines[0] == "| | a | b |" and len(lines) == len(rows) + 4
     assert all(line.count("|") == 4 for line in lines)
+
+
+def test_markdown_table_keeps_its_columns_when_a_label_holds_a_pipe(two):
+    """A label such as 'driver|stiff' is one cell: its pipe is escaped, so every row
+    has the columns of the header (one per result, one for the row's name)."""
+    _, results = two
+    _, md = headline_table(results, ["driver|stiff", "b"], markdown=True)
+    lines = md.splitlines()
+    assert lines[0] == "| | driver\\|stiff | b |"
+    assert all(line.replace("\\|", "").count("|") == 4 for line in lines)

@@ -184,12 +184,40 @@ def test_plot_command_names_each_figure_it_leaves_out(result, tmp_path, capsys):
     assert sorted(p.stem for p in out.iterdir()) == sorted(
         [figures.NAMES["shaft"], figures.NAMES["grip"]])
     lines = captured.err.strip().splitlines()
-    assert len(lines) == 2, captured.err
+    assert not partial.sensitivities  # so fig6 is left out too, with its own line
+    assert len(lines) == 3, captured.err
     assert figures.NAMES["torques"] in lines[0] and "'tau_net'" in lines[0]
     assert figures.NAMES["flight"] in lines[1] and "'ball_" in lines[1]
+    assert figures.NAMES["sensitivities"] in lines[2] and "no design sensitivities" in lines[2]
     skipped = {}
     figures.all_figures(partial, skipped=skipped)
-    assert sorted(skipped) == ["flight", "torques"]
+    assert sorted(skipped) == ["flight", "sensitivities", "torques"]
+
+
+def _entry(carry):
+    per_step = {"carry": carry, "clubhead_speed": 0.1, "ball_speed": 0.2,
+                "launch_vertical": 0.0, "backspin_rpm": 1.0, "downswing_time": 0.0}
+    return {"per_step": per_step, "step_label": "1 deg"}
+
+
+def test_fig6_draws_the_usable_sensitivities_and_leaves_out_null_or_garbled_ones(result):
+    """A saved record writes a non-finite number as null; an edited one may hold
+    anything. The tornado draws the finite entries, largest carry change on top,
+    and a record with none is a figure left out (ResultError), not a crash."""
+    sens = {"club.loft": _entry(-0.5), "club.length": _entry(2.0),
+            "club.lie": _entry(None), "club.head_mass": "steep",
+            "golfer.height": {"per_step": None}}
+    fig, data = figures.fig_sensitivities(SwingResult(**{**result.__dict__,
+                                                         "sensitivities": sens}))
+    assert data["fields"] == ["club.length +1 deg", "club.loft +1 deg"]
+    assert list(data["carry"]) == [2.0, -0.5]
+    from golfpin.sensitivity import table
+    text = table(sens).splitlines()
+    assert len(text) == 3 and text[1].startswith("club.length") and text[2].startswith("club.loft")
+    for bad in ({"club.lie": _entry(None)}, {"club.loft": "steep"}):
+        with pytest.raises(figures.ResultError, match="finite change per step"):
+            figures.fig_sensitivities(SwingResult(**{**result.__dict__, "sensitivities": bad}))
+        assert table(bad) == ""
 
 
 def test_plot_checks_every_file_before_writing_one(result_dir, tmp_path, capsys):
