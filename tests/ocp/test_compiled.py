@@ -791,6 +791,15 @@ def test_background_builds_are_finished_when_a_program_ends(tmp_path, forked):
     assert not list(tmp_path.glob(".build-*"))
 
 
+def _ctrl_c_default() -> None:
+    """In the child before it runs: SIGINT at its default. A shell starts a background
+    job (a CI step, ``pytest &``) with SIGINT ignored, and its children inherit that;
+    these programs are the user's, at a terminal."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _read_until(fd: int, text: str, proc, seconds: float = 120.0) -> str:
     """What the pseudo-terminal ``fd`` prints, read until ``text`` appears (or the
     program ends, or ``seconds`` pass: then the assertion after fails)."""
@@ -831,7 +840,8 @@ def test_a_ctrl_c_while_a_program_waits_for_its_builds_stops_them(tmp_path):
     cache = tmp_path / "cache"
     master, slave = pty.openpty()
     proc = subprocess.Popen([sys.executable, "-c", _EXIT_SCRIPT, str(cache), str(cc)],
-                            stdout=subprocess.PIPE, stderr=slave, text=True)
+                            stdout=subprocess.PIPE, stderr=slave, text=True,
+                            preexec_fn=_ctrl_c_default)
     os.close(slave)
     try:
         said = _read_until(master, "finishing 3 optimised build(s)", proc)
@@ -877,7 +887,7 @@ def test_a_program_interrupted_before_its_exit_does_not_wait_for_its_builds(tmp_
     cache = tmp_path / "cache"
     proc = subprocess.Popen([sys.executable, "-c", _INTERRUPTED_SCRIPT, str(cache), str(cc),
                              str(pids)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True, preexec_fn=_ctrl_c_default)
     out, err = proc.communicate(timeout=60)
     assert "KeyboardInterrupt" in err and "optimised builds skipped" in err, err
     paths = list(map(Path, out.split()))
