@@ -176,6 +176,13 @@ def _main(argv, stop) -> int:
     except KeyboardInterrupt:
         print(_interrupted_at_start(argv, stop.what), file=sys.stderr)
         return 130
+    except Exception:
+        if not stop.requested:
+            raise
+        # a KeyboardInterrupt that a C extension's import turned into another error
+        # (NumPy's ImportError "... bad install")
+        print(_interrupted_at_start(argv, stop.what), file=sys.stderr)
+        return 130
     if not getattr(args, "_run", None):
         parser.print_help()
         return 2

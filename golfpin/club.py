@@ -178,9 +178,10 @@ class ClubSpec:
                                         lo_open=lo_open, unit=unit))
         set_(self, "segments", check_int("club.segments", self.segments, 1, 40))
         shaft = self.length - self.hosel_height
+        # half the shaft, computed: a relative 1e-12 admits the value as written
         set_(self, "grip_point",
-             check_real("club.grip_point", self.grip_point, 0, 0.5 * shaft, lo_open=False,
-                        unit="m"))
+             check_real("club.grip_point", self.grip_point, 0, 0.5 * shaft * (1 + 1e-12),
+                        lo_open=False, unit="m"))
         inertia = _numbers(self.head_inertia)
         if inertia is None or inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)) \
                 or not np.allclose(inertia, inertia.T) \

@@ -250,23 +250,31 @@ SECOND_STENCILS = {"central": ((-1, 0, 1), (1.0, -2.0, 1.0)),
 def _difference(f: DesignField, p0: float, h: float, stencils: dict, order: int,
                 numbers_at, base: dict) -> dict:
     """``key -> d^order number / d field^order`` at ``p0`` by steps ``h``: central, or
-    one-sided toward the inside of the field's range where ``p0 +- h`` leaves it."""
-    offsets, weights = stencils["central"]
-    sign = 1.0
-    if not all(_inside(f, p0 + o * h) for o in offsets):
-        offsets, weights = stencils["one-sided"]
-        sign = 1.0 if all(_inside(f, p0 + o * h) for o in offsets) else -1.0
-        if not all(_inside(f, p0 + sign * o * h) for o in offsets):
-            raise SpecError(f.name, float(p0), f"a value {max(offsets) * h:g} {f.unit} or "
-                            "more inside the field's range to one side (its differences "
-                            "step that far)")
-    out = {key: np.zeros(v.shape) for key, v in base.items()}
-    for o, w in zip(offsets, weights, strict=True):
-        at = base if o == 0 else numbers_at(f.name, p0 + sign * o * h)
-        for key in base:
-            out[key] += w * at[key]
-    scale = sign ** order / h ** order  # a backward stencil flips odd derivatives
-    return {key: d * scale for key, d in out.items()}
+    one-sided toward the inside of the field's range where ``p0 +- h`` leaves it, or
+    where a step crosses a bound that another field sets (the grip point's, half the
+    shaft's length, moves with the length)."""
+    tries = [(stencils["central"], 1.0), (stencils["one-sided"], 1.0),
+             (stencils["one-sided"], -1.0)]
+    tries = [(st, sign) for st, sign in tries if all(_inside(f, p0 + sign * o * h)
+                                                     for o in st[0])]
+    if not tries:
+        raise SpecError(f.name, float(p0), f"a value {2 * h:g} {f.unit} or more inside the "
+                        "field's range to one side (its differences step that far)")
+    for k, ((offsets, weights), sign) in enumerate(tries):
+        try:
+            points = [base if o == 0 else numbers_at(f.name, p0 + sign * o * h)
+                      for o in offsets]
+        except SpecError:
+            if k == len(tries) - 1:
+                raise
+            continue
+        out = {key: np.zeros(v.shape) for key, v in base.items()}
+        for at, w in zip(points, weights, strict=True):
+            for key in base:
+                out[key] += w * at[key]
+        scale = sign ** order / h ** order  # a backward stencil flips odd derivatives
+        return {key: d * scale for key, d in out.items()}
+    raise AssertionError("unreachable")
 
 
 def build_design(golfer: GolferSpec, club: ClubSpec, names, *, lower=None, upper=None,

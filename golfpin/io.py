@@ -240,14 +240,31 @@ class DirectoryLock:
         self._created: list[Path] = []
 
     def acquire(self) -> DirectoryLock:
+        """Take the lock (creating the directory if missing), or raise LockedError.
+        A stop raises KeyboardInterrupt with no lock file and no created directory
+        left behind."""
+        from golfpin.ocp.interrupt import active
+
+        stop = active()
+        if stop is not None:
+            stop.checkpoint()  # a stop recorded before: nothing is created
+        try:
+            self._take(stop)
+        except BaseException:
+            # the stop that the hold defers to its end raises once the lock is taken:
+            # the lock and the directories it created go again
+            self.release()
+            raise
+        return self
+
+    def _take(self, stop) -> None:
+        """Create the directory, lock its file and write the record (``stop``: the
+        installed request, whose signals are deferred over it)."""
         import fcntl
         import json
         import socket
         import time
 
-        from golfpin.ocp.interrupt import active
-
-        stop = active()
         # a signal between taking the lock and writing its record is deferred to the end
         with stop.hold() if stop is not None else contextlib.nullcontext():
             missing, p = [], self.directory.absolute()
@@ -289,20 +306,27 @@ class DirectoryLock:
                     os.close(fd)
                 self._remove_created()
                 raise
-        return self
 
     def release(self) -> None:
+        """Remove the lock file and the directories the lock created, with signals
+        deferred over it. Never raises for a stop: the command that holds the lock
+        reports its stops itself (a stop it has handled would be reported twice)."""
         if self._fd is None:
             return
         from golfpin.ocp.interrupt import active
 
         stop = active()
-        with stop.hold() if stop is not None else contextlib.nullcontext():
-            with contextlib.suppress(OSError):
-                os.unlink(self.directory / LOCK)
-            os.close(self._fd)
-            self._fd = None
-            self._remove_created()
+        try:
+            with stop.hold() if stop is not None else contextlib.nullcontext():
+                with contextlib.suppress(OSError):
+                    os.unlink(self.directory / LOCK)
+                os.close(self._fd)
+                self._fd = None
+                self._remove_created()
+        except KeyboardInterrupt:
+            # raised only by the hold's end, once the lock is released (signals do not
+            # raise inside it); the stop stays recorded in the request
+            pass
 
     def _remove_created(self) -> None:
         for d in self._created:  # deepest first; stops at the first that holds anything

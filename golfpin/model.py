@@ -114,7 +114,7 @@ class StartData:
 def _joint_axis(joint) -> tuple:
     """A joint model's type and, for a revolute joint about a general axis, the axis
     (rounded, to compare two models)."""
-    axis = getattr(joint, "axis", None)
+    axis = getattr(joint.extract(), "axis", None)  # the generic wrapper has none
     return (joint.shortname(),) + (() if axis is None else tuple(np.round(axis, 12)))
 
 

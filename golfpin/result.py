@@ -283,9 +283,10 @@ class SwingResult:
         try:
             return commit_files(d, group)
         except CommittedError as exc:
-            # a refusal (an immutable file in the way) stays: the next read could not
-            # complete the journal either; another failure (EIO) may pass
-            if exc.errno not in (errno.EPERM, errno.EACCES, errno.EROFS) or not withdrawn():
+            # a refusal (an immutable file, or a directory, in the way) stays: the next
+            # read could not complete the journal either; another failure (EIO) may pass
+            if exc.errno not in (errno.EPERM, errno.EACCES, errno.EROFS, errno.EISDIR) \
+                    or not withdrawn():
                 raise
             cause = exc.__cause__ if isinstance(exc.__cause__, OSError) else exc
             target = getattr(cause, "filename2", None) or cause.filename

@@ -237,6 +237,33 @@ def test_a_design_on_an_end_of_its_range_has_one_sided_derivatives(name, end):
                                    err_msg=str(k))
 
 
+def test_a_grip_point_on_half_the_shaft_keeps_the_length_derivatives():
+    """The grip point may be at most half the shaft, a bound the length moves: a grip
+    point just inside it leaves the length's backward step outside it, so the length
+    is differenced one-sided the other way. Every field builds (no sensitivity is
+    dropped), and the length's derivatives agree, to the grip point's own effect
+    (5e-4 of the numbers here), with central ones a few steps further inside."""
+    from golfpin.design import FD_FRACTION
+
+    edge = 0.5 * (0.6 - C.hosel_height)
+    h = FD_FRACTION * typical_step("club.length", 0.6)
+    at = dataclasses.replace(C, length=0.6, grip_point=edge - 1e-6)
+    with pytest.raises(SpecError, match="club.grip_point"):  # the backward step's club
+        dataclasses.replace(at, length=0.6 - h)
+    assert build_design(G, at, sorted(FIELDS)).derivatives
+    d = build_design(G, at, ["club.length"])
+    ref = build_design(G, dataclasses.replace(at, grip_point=edge - 3 * h), ["club.length"])
+    for k, v in d.derivatives.items():
+        scale = max(1.0, float(np.max(np.abs(ref.derivatives[k]))))
+        np.testing.assert_allclose(v, ref.derivatives[k], rtol=0, atol=1e-3 * scale,
+                                   err_msg=str(k))
+
+
+def test_a_grip_point_written_as_half_the_shaft_is_allowed():
+    """0.5 x (0.6 - 0.043) is 0.2785 as written, 0.27849999999999997 in binary."""
+    assert ClubSpec(length=0.6, grip_point=0.2785).grip_point == 0.2785
+
+
 def test_an_undamped_shaft_has_the_damping_derivative_of_a_damped_one():
     """The damping ratio's typical step is 10 % of its value; at 0 (allowed: an
     undamped shaft) it is 10 % of the default instead of no step. The dampers are

@@ -290,6 +290,8 @@ def test_end_range_values_are_the_digitised_ones():
 
 @pytest.mark.parametrize("old, new, named", [
     ('<axis xyz="0 0 1"/>', '<axis xyz="0 0.3 1"/>', "joint 'torso' type or axis"),
+    # a joint about a general axis already (the forearm's -z is not +x, +y or +z)
+    ('<axis xyz="0 0 -1"/>', '<axis xyz="0 0.3 -1"/>', "joint 'forearm' type or axis"),
     ('<origin xyz="0.0423 0.0029 0.001" rpy="0 0 0"/>',
      '<origin xyz="0.0423 0.0029 0.001" rpy="0 0 0.2"/>', "frame 'face_centre' placement"),
     ('<origin xyz="0.037193715025 0.0029 0.0305622369545" rpy="0 0 0"/>',

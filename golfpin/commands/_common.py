@@ -169,10 +169,14 @@ def result_in(directory: Path) -> bool:
     return any((d / name).exists() for name in ("result.json", "result.npz", ".golfpin-commit"))
 
 
-def check_result_dir(directory: Path, force: bool, option: str = "--out") -> None:
+def check_result_dir(directory: Path, force: bool, option: str = "--out",
+                     files: tuple[str, ...] = ()) -> None:
     """Before a solve: the result directory can be written and holds no result
     unless ``force`` (golfpin never replaces a result silently), in which case the
-    files it holds can be replaced."""
+    files it holds can be replaced. ``files`` names the other files the save writes
+    beside the pair (a fit's ``fitted.urdf``): each target that exists must be a
+    regular file that can be replaced (an append-only or immutable file, or one in
+    such a directory, refuses a rename over it even to root)."""
     if str(directory) == "":
         raise SpecError(option, "", "a directory name (it is empty)")
     d = Path(directory)
@@ -183,7 +187,7 @@ def check_result_dir(directory: Path, force: bool, option: str = "--out") -> Non
         raise SpecError(option, str(d), "a directory without a result: it holds one "
                         f"({describe_result(d)}); choose another {option} or pass --force "
                         "to replace it")
-    for name in ("result.json", "result.npz"):
+    for name in (*files, "result.json", "result.npz"):
         f = d / name
         kind = path_kind(f)
         if kind is not None:
@@ -195,6 +199,46 @@ def check_result_dir(directory: Path, force: bool, option: str = "--out") -> Non
             except OSError as exc:
                 raise SpecError(option, str(d), f"a directory whose result --force can "
                                 f"replace ({name}: {exc.strerror or exc})") from None
+        if f.exists():
+            _check_replaceable(f, option, d)
+
+
+#: Linux's ``FS_IOC_GETFLAGS`` ioctl and the inode flags that refuse a rename over a
+#: file (``chattr +i``, ``+a``), even to root.
+_FS_IOC_GETFLAGS = 0x80086601
+_NO_REPLACE = {0x10: "immutable", 0x20: "append-only"}
+
+
+def _replace_refused(path: Path) -> str | None:
+    """Why ``path``'s attributes refuse a rename over it or in it (``"append-only"``,
+    ``"immutable"``), read without touching it; None where they do not, or where the
+    system cannot say (not Linux, a file system without the flags)."""
+    try:
+        import fcntl
+    except ImportError:
+        return None
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except OSError:
+        return None
+    try:
+        flags = int.from_bytes(fcntl.ioctl(fd, _FS_IOC_GETFLAGS, bytes(8))[:4], sys.byteorder)
+    except OSError:
+        return None
+    finally:
+        os.close(fd)
+    return next((why for bit, why in _NO_REPLACE.items() if flags & bit), None)
+
+
+def _check_replaceable(f: Path, option: str, d: Path) -> None:
+    """``f`` (which exists) can be replaced by the save's rename into place: neither it
+    nor its directory is append-only or immutable (such a file still opens for
+    appending)."""
+    for what in (f, d):
+        why = _replace_refused(what)
+        if why is not None:
+            raise SpecError(option, str(d), f"a directory whose files the save can replace "
+                            f"({f} cannot be replaced: {what} is {why})")
 
 
 def check_output_file(path: Path, option: str) -> None:

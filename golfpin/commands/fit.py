@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     SwingProblem(load_model(text=build_urdf(golfer, club)), config)  # the start is valid
     check_result_dir(args.out, args.force)
     with output_lock(args.out, "golfpin fit"):
-        check_result_dir(args.out, args.force)
+        check_result_dir(args.out, args.force, files=("fitted.urdf",))
         from golfpin.ocp.interrupt import StopRequest, active
 
         stop = active()
@@ -111,7 +111,9 @@ def _fit_and_save(args, golfer, club, config, bounds, stop) -> int:
         print(f"golfpin fit: interrupted ({stop.what}); nothing saved", file=sys.stderr)
         return 1
     stop.arm()
-    if stop.requested or outcome.solution.status == "interrupted":
+    # a stop that cut the final solve short (its NLP or its refinement) leaves no fit;
+    # one that came after the final NLP returned leaves a converged one, saved below
+    if outcome.solution.refinement == "interrupted":
         print(f"golfpin fit: interrupted ({stop.what}); nothing saved", file=sys.stderr)
         return 1
     # from here on the fit has converged: a signal is recorded, the result saved, and

@@ -119,12 +119,16 @@ def _run(args, sweep, guess) -> int:
                                       "single-threaded workers"
             log(f"sweep: {len(todo)} of {len(sweep.designs)} designs to run on {where} "
                 "(Ctrl-C stops, writing the table)")
+        started = False
         try:
             with connect(args.workers, args.scheduler) as client:
+                started = True
                 result = run_sweep(sweep, args.out, client, retry_failed=args.retry_failed,
                                    log=log, figures=not args.no_figures, guess=guess,
                                    continuation=continuation)
         except KeyboardInterrupt:  # while the cluster starts or closes
+            if not started:
+                raise  # no design ran and nothing is written: the command line's exit 130
             from golfpin.ocp.interrupt import active
 
             stop = active()

@@ -132,31 +132,59 @@ def connect(workers: int | None = None, scheduler: str | None = None,
     root = str(Path(__file__).resolve().parents[2])  # workers import this golfpin
     env["PYTHONPATH"] = os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH"))
                                         if p)
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), _sigint_ignored():
-        # the workers start with SIGINT ignored (a disposition children inherit): a
-        # terminal's Ctrl-C reaches the whole process group, and only the driver, which
-        # records what finished and stops the rest, is to act on it
-        cluster = LocalCluster(n_workers=workers or cpu_count(), threads_per_worker=1,
-                               processes=True, dashboard_address=":0", env=env,
-                               # a design's own error reaches the driver with its task;
-                               # Dask's logs (a heartbeat lost as the cluster closes
-                               # after a Ctrl-C) would print tracebacks
-                               silence_logs=logging.CRITICAL)
-    with cluster, Client(cluster) as client:
-        yield client
-
-
-@contextlib.contextmanager
-def _sigint_ignored():
-    """SIGINT ignored over the block, in the main thread (elsewhere a no-op)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), \
+            _sigint_flag() as stop:
+        # a signal while the cluster starts is recorded, not raised inside Dask's start
+        # (a half-built cluster that Dask's exit handler trips over); the driver acts
+        # on it once the start returns
+        try:
+            cluster = LocalCluster(n_workers=workers or cpu_count(), threads_per_worker=1,
+                                   processes=True, dashboard_address=":0", env=env,
+                                   # each worker ignores SIGINT (dask_setup)
+                                   preload=[__name__],
+                                   # a design's own error reaches the driver with its
+                                   # task; Dask's logs (a heartbeat lost as the cluster
+                                   # closes after a Ctrl-C) would print tracebacks
+                                   silence_logs=logging.CRITICAL)
+        except Exception:
+            if not stop.is_set():
+                raise
+            cluster = None  # the start failed after the stop (a worker it reached too)
+        if stop.is_set():
+            if cluster is not None:
+                with contextlib.suppress(Exception):
+                    cluster.close()
+            _record_stop(stop.signum)
+            raise KeyboardInterrupt
+    client = None
     try:
-        yield
+        client = Client(cluster)
+        yield client
     finally:
-        signal.signal(signal.SIGINT, previous if previous is not None else signal.SIG_DFL)
+        # a signal while the client and the cluster close is recorded, not raised: an
+        # interrupted close leaves the cluster's processes to Dask's exit handler
+        with _sigint_flag() as stop:
+            if client is not None:
+                client.close()
+            cluster.close()
+        _record_stop(stop.signum)
+
+
+def dask_setup(worker) -> None:
+    """The preload of every local worker (:func:`connect`): SIGINT ignored in its
+    process. A terminal's Ctrl-C reaches the whole process group, and only the driver,
+    which records what finished and stops the rest, is to act on it. SIGTERM keeps its
+    action (the worker ends, and the driver records its design as interrupted)."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _record_stop(signum: int | None) -> None:
+    """Record a signal that a flag of the driver caught (None: none) in the command
+    line's stop request too, so that the command's report names it."""
+    request = active()
+    if request is not None and signum is not None:
+        request.request(signum)
 
 
 def plan(sweep, out: Path, retry_failed: bool = False, start: str = HEURISTIC):

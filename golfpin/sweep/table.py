@@ -11,9 +11,10 @@ imports) has one row per design, in design order, with the columns of
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import json
-import os
 from pathlib import Path
 
 from golfpin import __version__
@@ -51,26 +52,49 @@ def read_record(out: Path, design) -> dict | None:
 
 def write_outcome(out: Path, design, outcome: dict) -> dict:
     """Write a design's result files (if any) and its record; return the outcome
-    without the file bytes. Each file goes to a temporary name and is renamed into
-    place, the record last, so a killed driver never leaves a record of a result
-    that is not there."""
+    without the file bytes. The result files go in as one unit
+    (:func:`golfpin.io.commit_files`) and the record after them
+    (:func:`golfpin.io.atomic_write`), so a killed driver never leaves half a file or
+    a record of a result that is not there. Result files that cannot be written (a
+    full disk) make the design failed, with the reason naming its directory, and no
+    result is kept; a record that cannot be written makes it failed too, with the
+    record's path, and the design runs again next time."""
+    from golfpin.io import CommittedError, atomic_write, commit_files
+
     d = design_dir(out, design)
-    d.mkdir(parents=True, exist_ok=True)
     files = outcome.get("files") or {}
-    for name, data in files.items():  # result.npz before result.json
-        tmp = d / f"{name}.tmp"
-        tmp.write_bytes(data)
-        os.replace(tmp, d / name)
+    kept = {k: v for k, v in outcome.items() if k != "files"}
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:  # nothing of it can be written: failed, and it runs again
+        return {**kept, "status": "failed", "has_result": False,
+                "reason": f"its directory could not be created: {d} ({exc.strerror or exc})"}
+    if files:  # result.npz before result.json
+        try:
+            commit_files(d, files)
+        except CommittedError:
+            pass  # in the journal, complete: the next read of the result installs it
+        except OSError as exc:
+            files = {}
+            earlier = kept.get("reason")
+            kept["status"] = "failed"
+            kept["reason"] = (f"its result could not be written in {d} "
+                              f"({exc.strerror or exc})" + (f"; {earlier}" if earlier else ""))
     if not files:  # no result this time: drop an earlier attempt's, not this outcome's
         for name in ("result.json", "result.npz"):
-            (d / name).unlink(missing_ok=True)
-    kept = {k: v for k, v in outcome.items() if k != "files"}
+            with contextlib.suppress(OSError):  # has_result says there is none
+                (d / name).unlink(missing_ok=True)
     kept["has_result"] = bool(files)
     rec = {"index": design.index, "key": design.key, "overrides": design.overrides,
            "tables": design.tables, "outcome": kept, "golfpin_version": __version__}
-    tmp = d / f"{RECORD}.tmp"
-    tmp.write_text(json.dumps(rec, indent=1, sort_keys=True, default=str))
-    os.replace(tmp, d / RECORD)
+    try:
+        atomic_write(d / RECORD, json.dumps(rec, indent=1, sort_keys=True, default=str))
+    except OSError as exc:  # the path is the record's (atomic_write names it)
+        with contextlib.suppress(OSError):  # an earlier attempt's record is not this one
+            (d / RECORD).unlink(missing_ok=True)
+        kept["status"] = "failed"
+        kept["reason"] = (f"its record could not be written: {exc.filename or d / RECORD} "
+                          f"({exc.strerror or exc})")
     return kept
 
 
@@ -96,19 +120,21 @@ def row(design, fields, outcome: dict | None) -> dict:
 
 def write_summary(out: Path, fields, rows: list[dict]) -> list[Path]:
     """Write ``summary.csv`` (and ``summary.parquet`` when pyarrow imports), each to a
-    temporary name first; return the paths written. List values (a varied
+    temporary name first (:func:`golfpin.io.atomic_write`: a failed write leaves the
+    old table and names the file); return the paths written. List values (a varied
     ``swing.initial_angles``, say) are JSON text; missing values are empty."""
+    from golfpin.io import atomic_write
+
     out = Path(out)
     cols = columns(fields)
     rows = sorted(rows, key=lambda r: r["design"])
     written = []
-    tmp = out / "summary.csv.tmp"
-    with tmp.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({c: _cell(r.get(c)) for c in cols})
-    os.replace(tmp, out / "summary.csv")
+    text = io.StringIO(newline="")
+    w = csv.DictWriter(text, fieldnames=cols, extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow({c: _cell(r.get(c)) for c in cols})
+    atomic_write(out / "summary.csv", text.getvalue())
     written.append(out / "summary.csv")
     try:
         import pyarrow as pa
@@ -116,9 +142,9 @@ def write_summary(out: Path, fields, rows: list[dict]) -> list[Path]:
     except ImportError:
         return written
     data = {c: [_parquet_cell(r.get(c)) for r in rows] for c in cols}
-    tmp = out / "summary.parquet.tmp"
-    pq.write_table(pa.table(data), tmp)
-    os.replace(tmp, out / "summary.parquet")
+    sink = pa.BufferOutputStream()  # the bytes in memory, then the file in one write
+    pq.write_table(pa.table(data), sink)
+    atomic_write(out / "summary.parquet", sink.getvalue().to_pybytes())
     written.append(out / "summary.parquet")
     return written
 

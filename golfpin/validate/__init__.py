@@ -151,14 +151,24 @@ def _run_sweep(sweep, out: Path, workers, scheduler, log) -> list[dict]:
     """The sweep's rows; :class:`~golfpin.ocp.interrupt.Interrupted` (exit 1, naming
     the signal) when a signal stopped it: the designs it finished are saved, and the
     scorecard is not written from a part of them."""
-    from golfpin.ocp.interrupt import Interrupted
+    from golfpin.ocp.interrupt import Interrupted, active
     from golfpin.sweep.driver import connect, run_sweep
 
-    with connect(workers, scheduler) as client:
-        run = run_sweep(sweep, out, client, log=log, figures=False, continuation=True)
+    kept = (f"no scorecard is written; the designs solved so far are saved in {out} "
+            "(the same command solves the rest)")
+    started = False
+    try:
+        with connect(workers, scheduler) as client:
+            started = True
+            run = run_sweep(sweep, out, client, log=log, figures=False, continuation=True)
+    except KeyboardInterrupt as exc:
+        if not started or isinstance(exc, Interrupted):
+            raise  # the cluster's start: no design ran (exit 130)
+        # a further signal while the sweep stops: its designs are kept all the same
+        request = active()
+        raise Interrupted(kept, request.received if request is not None else None) from None
     if run.interrupted:
-        raise Interrupted(f"no scorecard is written; the designs solved so far are saved "
-                          f"in {out} (the same command solves the rest)", run.stopped_by)
+        raise Interrupted(kept, run.stopped_by)
     return run.rows
 
 

@@ -98,8 +98,10 @@ def headline_table(results, labels, markdown: bool = False) -> tuple[list[tuple]
 
 
 def _cell(text) -> str:
-    """``text`` as one Markdown table cell: a pipe would split it."""
-    return str(text).replace("|", "\\|")
+    """``text`` as one Markdown table cell: a pipe would split it, a backslash escape
+    the pipe's escape, a line break end the row."""
+    text = " ".join(str(text).split())  # line breaks (and runs of blanks) as one space
+    return text.replace("\\", "\\\\").replace("|", "\\|")
 
 
 def _markdown(rows, results, labels) -> str:

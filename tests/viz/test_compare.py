@@ -131,3 +131,14 @@ def test_markdown_table_keeps_its_columns_when_a_label_holds_a_pipe(two):
     lines = md.splitlines()
     assert lines[0] == "| | driver\\|stiff | b |"
     assert all(line.replace("\\|", "").count("|") == 4 for line in lines)
+
+
+@pytest.mark.parametrize("label, cell", [("a\nb", "a b"), ("a\\|b", "a\\\\\\|b")])
+def test_markdown_labels_with_a_line_break_or_an_escaped_pipe_stay_one_cell(two, label, cell):
+    """A line break would end the row; a backslash before a pipe would escape the
+    pipe's own escape (GFM reads \\\\ as a backslash, then the pipe splits)."""
+    _, results = two
+    _, md = headline_table(results, [label, "b"], markdown=True)
+    header = md.splitlines()[0]
+    assert header == f"| | {cell} | b |"
+

@@ -106,6 +106,33 @@ def test_a_ctrl_c_while_the_parser_imports_the_commands_is_one_line(tmp_path, ca
     assert not (tmp_path / "run").exists()
 
 
+def test_a_ctrl_c_that_an_import_turns_into_an_import_error_is_one_line(tmp_path, capsys,
+                                                                       monkeypatch):
+    """NumPy's C extension, interrupted while it imports, raises ImportError ('...
+    bad install') in place of the KeyboardInterrupt: still one line and exit 130."""
+    import importlib
+
+    real = importlib.import_module
+
+    def import_module(name, *args):
+        if name == "golfpin.commands.fit":
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+            except KeyboardInterrupt:
+                raise ImportError("Importing the numpy C-extensions failed") from None
+        return real(name, *args)
+
+    monkeypatch.setattr(importlib, "import_module", import_module)
+    outer = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        assert main(["optimize", "--out", str(tmp_path / "run")]) == 130
+    finally:
+        signal.signal(signal.SIGINT, outer)
+    assert capsys.readouterr().err == ("golfpin optimize: interrupted (Ctrl-C) before the "
+                                       "command started; nothing was written\n")
+    assert not (tmp_path / "run").exists()
+
+
 _PAUSE_IN_IMPORT = """
 import sys, time
 
@@ -223,6 +250,36 @@ def test_a_sigterm_after_the_fit_converged_saves_it_and_says_so(tmp_path, capsys
     saved = SwingResult.load(out)
     assert saved.failure is None and "club.loft" in saved.specs["fit"]["free"]
     assert (out / "fitted.urdf").read_text() == saved.urdf_text
+
+
+def test_a_sigterm_just_after_the_final_nlp_returned_keeps_the_fit(tmp_path, capsys,
+                                                                  monkeypatch):
+    """The signal comes as the final solve returns, converged, before the command
+    looks at it: the fit is complete, so it is saved and the stop reported after the
+    solve (exit 1), not thrown away as 'nothing saved'."""
+    import golfpin.swing as swing
+
+    real = swing.solve_swing
+    calls = []
+
+    def solve_swing(problem, *args, **kwargs):
+        out = real(problem, *args, **kwargs)
+        calls.append(problem.design is None)
+        if problem.design is None:  # the final solve: the fitted design, fixed
+            os.kill(os.getpid(), signal.SIGTERM)
+        return out
+
+    monkeypatch.setattr(swing, "solve_swing", solve_swing)
+    out = tmp_path / "fit"
+    with _sigterm_recorded():
+        assert main([*_fit_args(tmp_path, out), "--no-sensitivities"]) == 1
+    assert calls and calls[-1] is True
+    err = capsys.readouterr().err
+    assert "nothing saved" not in err
+    assert f"golfpin fit: interrupted (SIGTERM) after the solve; the result is saved in " \
+           f"{out}" in err
+    saved = SwingResult.load(out)
+    assert saved.failure is None and (out / "fitted.urdf").read_text() == saved.urdf_text
 
 
 @pytest.mark.parametrize("sig,name", [(signal.SIGINT, "Ctrl-C"), (signal.SIGTERM, "SIGTERM")])
