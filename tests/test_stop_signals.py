@@ -84,41 +84,24 @@ def test_a_ctrl_c_while_the_stop_request_is_imported_is_one_line(tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("as_import_error", [False, True])
 def test_a_ctrl_c_while_the_parser_imports_the_commands_is_one_line(tmp_path, capsys,
-                                                                   monkeypatch):
+                                                                   monkeypatch,
+                                                                   as_import_error):
+    """A Ctrl-C while the parser imports the commands is one line and exit 130, also
+    where a C extension turns it into another error (NumPy's ImportError '... bad
+    install', interrupted while it imports)."""
     import importlib
 
     real = importlib.import_module
 
     def import_module(name, *args):
         if name == "golfpin.commands.fit":  # building the parser: a Ctrl-C comes
-            os.kill(os.getpid(), signal.SIGINT)
-        return real(name, *args)
-
-    monkeypatch.setattr(importlib, "import_module", import_module)
-    outer = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        assert main(["optimize", "--out", str(tmp_path / "run")]) == 130
-    finally:
-        signal.signal(signal.SIGINT, outer)
-    assert capsys.readouterr().err == ("golfpin optimize: interrupted (Ctrl-C) before the "
-                                       "command started; nothing was written\n")
-    assert not (tmp_path / "run").exists()
-
-
-def test_a_ctrl_c_that_an_import_turns_into_an_import_error_is_one_line(tmp_path, capsys,
-                                                                       monkeypatch):
-    """NumPy's C extension, interrupted while it imports, raises ImportError ('...
-    bad install') in place of the KeyboardInterrupt: still one line and exit 130."""
-    import importlib
-
-    real = importlib.import_module
-
-    def import_module(name, *args):
-        if name == "golfpin.commands.fit":
             try:
                 os.kill(os.getpid(), signal.SIGINT)
             except KeyboardInterrupt:
+                if not as_import_error:
+                    raise
                 raise ImportError("Importing the numpy C-extensions failed") from None
         return real(name, *args)
 
