@@ -25,6 +25,7 @@ stays until the next :func:`recover` or :func:`commit_files` on that directory
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import shutil
 from collections.abc import Callable
@@ -179,6 +180,16 @@ def commit_files(directory: str | Path, files: dict[str, bytes | str | Writer]) 
     -------
     Path
         The directory.
+
+    Raises
+    ------
+    OSError
+        Nothing was written, the directory is as it was: a full disk, or a file in the
+        way that refuses to be replaced (immutable, append-only, a directory), found
+        before any file moved; the error names that file.
+    CommittedError
+        The unit is committed but not all in place (an I/O error moving it, or a
+        refusal after some files moved): the next read completes it.
     """
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)
@@ -197,9 +208,41 @@ def commit_files(directory: str | Path, files: dict[str, bytes | str | Writer]) 
     try:
         _roll_forward(d)
     except OSError as exc:
+        # a refusal stays (the next read could not complete the journal either); if
+        # nothing had moved, the journal goes and the directory is as it was
+        if exc.errno in _REFUSED and _withdrawn(d, len(files)):
+            raise OSError(exc.errno, exc.strerror,
+                          getattr(exc, "filename2", None) or exc.filename) from None
         raise CommittedError(exc.errno, f"committed; moving the files into place failed "
                              f"({exc.strerror or exc}), the next read completes it") from exc
     return d
+
+
+#: The errors of a move into place that a retry cannot pass: a file in the way that
+#: refuses to be replaced, or a read-only file system.
+_REFUSED = (errno.EPERM, errno.EACCES, errno.EROFS, errno.EISDIR)
+
+
+def _withdrawn(d: Path, count: int) -> bool:
+    """After a commit's moves failed: True if none of its ``count`` files had moved,
+    and the journal is removed. It is renamed aside first, so that no reader's
+    recovery moves a file of it meanwhile; one that was partly moved in is put back
+    for the next read to complete."""
+    aside = d / f"{STAGING}{os.getpid()}"
+    try:
+        os.rename(d / COMMIT, aside)
+    except OSError:  # already installed by a reader's recovery, or immovable
+        return False
+    try:
+        untouched = len(list(aside.iterdir())) == count
+    except OSError:
+        untouched = False
+    if not untouched:
+        with contextlib.suppress(OSError):
+            os.rename(aside, d / COMMIT)
+        return False
+    shutil.rmtree(aside, ignore_errors=True)
+    return True
 
 
 #: Name of the lock file of a directory a command writes into (:class:`DirectoryLock`).

@@ -229,20 +229,11 @@ class SwingResult:
 
         Raises
         ------
-        OSError
-            Nothing was written, ``directory`` is as it was: a full disk, or a file in
-            the way that cannot be replaced (an immutable one).
-        golfpin.io.CommittedError
-            The unit is committed but not in place (an I/O error moving it): the next
-            read completes it.
+        OSError, golfpin.io.CommittedError
+            As :func:`golfpin.io.commit_files`: nothing written (a full disk, a file in
+            the way that cannot be replaced), or committed and completed by the next
+            read.
         """
-        import contextlib
-        import errno
-        import os
-        import shutil
-
-        from golfpin.io import COMMIT, STAGING, CommittedError
-
         unknown = sorted(set(self.arrays) - set(ARRAYS))
         if unknown:
             raise ResultError(f"unknown result array '{unknown[0]}'")
@@ -257,40 +248,7 @@ class SwingResult:
         np.savez(buffer, **arrays)
         text = json.dumps(self.record(), indent=1, sort_keys=True)
         group = {**extra, "result.npz": buffer.getvalue(), "result.json": text}
-        d = Path(directory)
-
-        def withdrawn() -> bool:
-            """After a commit's moves failed: True if none had moved, and the journal is
-            removed (the directory is as it was). It is renamed aside first, so that no
-            reader's recovery moves a file of it meanwhile; one that was partly moved
-            in is put back for the next read to complete."""
-            aside = d / f"{STAGING}{os.getpid()}"
-            try:
-                os.rename(d / COMMIT, aside)
-            except OSError:  # already installed by a reader's recovery, or immovable
-                return False
-            try:
-                untouched = len(list(aside.iterdir())) == len(group)
-            except OSError:
-                untouched = False
-            if not untouched:
-                with contextlib.suppress(OSError):
-                    os.rename(aside, d / COMMIT)
-                return False
-            shutil.rmtree(aside, ignore_errors=True)
-            return True
-
-        try:
-            return commit_files(d, group)
-        except CommittedError as exc:
-            # a refusal (an immutable file, or a directory, in the way) stays: the next
-            # read could not complete the journal either; another failure (EIO) may pass
-            if exc.errno not in (errno.EPERM, errno.EACCES, errno.EROFS, errno.EISDIR) \
-                    or not withdrawn():
-                raise
-            cause = exc.__cause__ if isinstance(exc.__cause__, OSError) else exc
-            target = getattr(cause, "filename2", None) or cause.filename
-            raise OSError(cause.errno, cause.strerror, target) from None
+        return commit_files(directory, group)
 
     @classmethod
     def load(cls, directory: str | Path) -> SwingResult:
