@@ -173,14 +173,11 @@ def _main(argv, stop) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version, or a bad flag (one line printed)
         return int(exc.code or 0) if not isinstance(exc.code, str) else 2
-    except KeyboardInterrupt:
-        print(_interrupted_at_start(argv, stop.what), file=sys.stderr)
-        return 130
-    except Exception:
-        if not stop.requested:
+    except (KeyboardInterrupt, Exception) as exc:
+        # also a KeyboardInterrupt that a C extension's import turned into another
+        # error (NumPy's ImportError "... bad install")
+        if not isinstance(exc, KeyboardInterrupt) and not stop.requested:
             raise
-        # a KeyboardInterrupt that a C extension's import turned into another error
-        # (NumPy's ImportError "... bad install")
         print(_interrupted_at_start(argv, stop.what), file=sys.stderr)
         return 130
     if not getattr(args, "_run", None):
