@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _fit_and_save(args, golfer, club, config, bounds, stop) -> int:
     from golfpin.commands._common import describe_result, result_in
-    from golfpin.commands.optimize import save_or_rescue
+    from golfpin.commands.optimize import add_sensitivities, report_late_stop, save_or_rescue
     from golfpin.fit import fit, on_bound
     from golfpin.report import build_result, summary_table
 
@@ -120,16 +120,8 @@ def _fit_and_save(args, golfer, club, config, bounds, stop) -> int:
     # the stop reported after the save, as optimize does
     result = build_result(outcome.problem, outcome.solution, outcome.timings)
     result.specs["fit"] = outcome.record()
-    if stop.requested:  # during the re-simulation and the metrics
-        result.solver["interrupted"] = True
-    elif args.sensitivities and result.failure is None:
-        from golfpin.sensitivity import for_result
-
-        if not args.quiet:
-            print("golfpin fit: computing the design sensitivities (--no-sensitivities "
-                  "skips them)", flush=True)
-        for_result(outcome.problem, outcome.solution, result,
-                   log=lambda line: print(f"golfpin fit: note: {line}", file=sys.stderr))
+    add_sensitivities(result, outcome.problem, outcome.solution, args, stop,
+                      command="golfpin fit")
     # the fitted URDF in the same unit as the pair; a failed save goes elsewhere
     saved_in, code = save_or_rescue(result, args.out, replaced, command="golfpin fit",
                                     files={"fitted.urdf": outcome.problem.gm.urdf_text})
@@ -152,8 +144,6 @@ def _fit_and_save(args, golfer, club, config, bounds, stop) -> int:
               file=sys.stderr)
         return 1
     if stop.requested:
-        print(f"golfpin fit: interrupted ({stop.what}) after the solve; the result is saved "
-              f"in {saved_in}, complete, with its own status ({outcome.solution.status})",
-              file=sys.stderr)
+        report_late_stop(stop, saved_in, outcome.solution.status, command="golfpin fit")
         return 1
     return code

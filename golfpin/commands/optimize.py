@@ -153,16 +153,7 @@ def _solve_and_save(args, problem, stop, replaced: str | None, guess=None,
     print("golfpin optimize: solve finished; re-simulating, computing the metrics and saving",
           flush=True)
     result = build_result(problem, solution, timings)
-    if stop.requested:  # also a Ctrl-C that came after the solver returned
-        result.solver["interrupted"] = True
-    elif getattr(args, "sensitivities", True) and result.failure is None:
-        from golfpin.sensitivity import for_result
-
-        if not args.quiet and problem.config.activation != "eq1":
-            print("golfpin optimize: computing the design sensitivities (--no-sensitivities "
-                  "skips them)", flush=True)
-        for_result(problem, solution, result,
-                   log=lambda line: print(f"golfpin optimize: note: {line}", file=sys.stderr))
+    add_sensitivities(result, problem, solution, args, stop)
     saved_in, code = save_or_rescue(result, args.out, replaced)
     print(summary_table(result))
     if result.sensitivities:
@@ -201,11 +192,33 @@ def _solve_and_save(args, problem, stop, replaced: str | None, guess=None,
         print(f"golfpin optimize: note: {solution.message} (the result is not marked "
               "failed)", file=sys.stderr)
     if stop.requested:
-        print(f"golfpin optimize: interrupted ({stop.what}) after the solve; the result is "
-              f"saved in {saved_in}, complete, with its own status ({solution.status})",
-              file=sys.stderr)
+        report_late_stop(stop, saved_in, solution.status)
         return 1
     return code
+
+
+def add_sensitivities(result, problem, solution, args, stop,
+                      command: str = "golfpin optimize") -> None:
+    """After the solve: mark ``result`` interrupted if a stop came once the solver
+    returned (the re-simulation and metrics are done, the sensitivities skipped), else
+    add the design sensitivities unless ``--no-sensitivities`` or a failed result."""
+    if stop.requested:
+        result.solver["interrupted"] = True
+    elif getattr(args, "sensitivities", True) and result.failure is None:
+        from golfpin.sensitivity import for_result
+
+        if not args.quiet and problem.config.activation != "eq1":
+            print(f"{command}: computing the design sensitivities (--no-sensitivities "
+                  "skips them)", flush=True)
+        for_result(problem, solution, result,
+                   log=lambda line: print(f"{command}: note: {line}", file=sys.stderr))
+
+
+def report_late_stop(stop, saved_in: Path, status: str,
+                     command: str = "golfpin optimize") -> None:
+    """The line for a stop that came after the solve: the result is saved whole."""
+    print(f"{command}: interrupted ({stop.what}) after the solve; the result is saved in "
+          f"{saved_in}, complete, with its own status ({status})", file=sys.stderr)
 
 
 def save_or_rescue(result, out: Path, replaced: str | None, *, files=None,
