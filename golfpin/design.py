@@ -268,13 +268,10 @@ def _difference(f: DesignField, p0: float, h: float, stencils: dict, order: int,
             if k == len(tries) - 1:
                 raise
             continue
-        out = {key: np.zeros(v.shape) for key, v in base.items()}
-        for at, w in zip(points, weights, strict=True):
-            for key in base:
-                out[key] += w * at[key]
-        scale = sign ** order / h ** order  # a backward stencil flips odd derivatives
-        return {key: d * scale for key, d in out.items()}
-    raise AssertionError("unreachable")
+        # a backward stencil flips odd derivatives
+        scale = sign ** order / h ** order
+        return {key: np.asarray(sum(w * at[key] for at, w in zip(points, weights, strict=True))
+                                * scale) for key in base}
 
 
 def build_design(golfer: GolferSpec, club: ClubSpec, names, *, lower=None, upper=None,
