@@ -48,6 +48,7 @@ from golfpin.errors import SpecError
 from golfpin.model import START_RATE_LIMIT, GolferModel
 from golfpin.ocp import LGR, Group, Phase, Problem
 from golfpin.swing.config import SwingConfig
+from golfpin.swing.guess import address_angles
 
 #: The passive moment (N m) at which a passive joint's end range has its hard safety
 #: bound (a joint with a generator uses its generator's bound; est.: Table 2's distal
@@ -265,15 +266,11 @@ class SwingProblem:
                                 f"inside the joint's activation range [{lo:g}, {hi:g}]")
         # From rest at address the club has no swing to guess, and the impact's speeds
         # and directions (square roots, atan2) have no derivative at zero velocity.
-        if all(abs(self.start(name)[0] - self._address(name)) <= tol
-               and self.start(name)[1] == 0.0 for name in known):
+        if all(abs(self.start(name)[0] - address) <= tol and self.start(name)[1] == 0.0
+               for name, address in zip(known, address_angles(self.gm), strict=True)):
             raise SpecError("the start of the downswing", "the address posture, at rest",
                             "away from the address in at least one golfer joint (set "
                             "<golfpin:start angle> or [swing.joints.<joint>] start_angle)")
-
-    def _address(self, joint: str) -> float:
-        own = self.gm.starts.get(joint)
-        return own.address if own is not None else 0.0
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles (rad) and rates (rad/s) at the start of the downswing (shaft at
